@@ -1,0 +1,9 @@
+//! Physical models: rocket, aerodynamics, atmosphere, environment, launcher, the system.
+pub mod aero;
+pub mod atmosphere;
+pub mod environment;
+pub mod launcher;
+pub mod rocket;
+pub mod system;
+pub mod table;
+pub mod thrust;

@@ -1,0 +1,215 @@
+//! The rocket: variable mass properties, misaligned thrust, dynamic imbalance and tabulated
+//! aerodynamics, all in the body frame of DESIGN.md §3 (x forward on the symmetry axis, y right,
+//! z down; axial positions are measured aft from the nose, in metres).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::aero::Aero;
+use super::atmosphere::Air;
+use super::thrust::ThrustCurve;
+
+/// Imperfections of one rocket (Cochran 1980 App. C, Figs. C.3 and C.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Imperfection {
+    /// Angular thrust misalignment α_y, α_z (rad): body thrust direction ∝ (1, α_z, −α_y)
+    /// (Cochran 1980 eq. A-6).
+    pub alpha_y: f64,
+    pub alpha_z: f64,
+    /// Linear offset of the thrust line from the axis at the thrust point, body y and z (m).
+    pub offset_y: f64,
+    pub offset_z: f64,
+    /// Dynamic-imbalance angles μ₂, μ₃ (rad) tilting the principal axes from the geometric
+    /// axes (Cochran 1980 Fig. C.4): principal x-axis ∝ (cos μ₃ cos μ₂, sin μ₃ cos μ₂, −sin μ₂).
+    pub mu2: f64,
+    pub mu3: f64,
+}
+
+impl Imperfection {
+    pub fn is_zero(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// A value at ignition and at burnout; linear in the burnt fraction in between.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Burn {
+    pub ignition: f64,
+    pub burnout: f64,
+}
+
+impl Burn {
+    #[inline]
+    pub fn at(&self, f: f64) -> f64 {
+        self.ignition + (self.burnout - self.ignition) * f
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rocket {
+    pub mass_kg: Burn,
+    pub inertia_axial_kgm2: Burn,
+    pub inertia_transverse_kgm2: Burn,
+    pub cg_from_nose_m: Burn,
+    /// Point on the axis through which the (possibly misaligned) thrust acts.
+    pub thrust_point_from_nose_m: f64,
+    /// Nozzle exit position, for jet damping.
+    pub nozzle_exit_from_nose_m: f64,
+    pub length_m: f64,
+    pub thrust: ThrustCurve,
+    pub aero: Aero,
+    pub imperfection: Imperfection,
+    pub jet_damping: bool,
+}
+
+/// Mass properties at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassState {
+    pub mass: f64,
+    /// Mass flow leaving through the nozzle, kg/s (≥ 0).
+    pub mass_flow_out: f64,
+    pub cg_from_nose: f64,
+    /// Inertia tensor about the centre of mass, body axes.
+    pub inertia: Matrix3<f64>,
+}
+
+/// Forces and moments in body axes; moments about the centre of mass.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Wrench {
+    pub force: Vector3<f64>,
+    pub moment: Vector3<f64>,
+}
+
+impl std::ops::Add for Wrench {
+    type Output = Wrench;
+    fn add(self, o: Wrench) -> Wrench {
+        Wrench {
+            force: self.force + o.force,
+            moment: self.moment + o.moment,
+        }
+    }
+}
+
+impl Rocket {
+    /// Products of inertia from the imbalance angles. Cochran 1980 App. C: "Although the
+    /// moments of inertia of the rocket are time varying, the products of inertia are assumed
+    /// to be constant", so they are taken from the ignition values. For a body with
+    /// I_y = I_z = I_T and principal axis a: J = I_T·1 + (I_x − I_T)·a aᵀ.
+    fn products_of_inertia(&self) -> Matrix3<f64> {
+        let im = &self.imperfection;
+        if im.mu2 == 0.0 && im.mu3 == 0.0 {
+            return Matrix3::zeros();
+        }
+        let a = Vector3::new(
+            im.mu3.cos() * im.mu2.cos(),
+            im.mu3.sin() * im.mu2.cos(),
+            -im.mu2.sin(),
+        );
+        let j = (self.inertia_axial_kgm2.ignition - self.inertia_transverse_kgm2.ignition)
+            * (a * a.transpose());
+        let mut off = j;
+        for i in 0..3 {
+            off[(i, i)] = 0.0;
+        }
+        off
+    }
+
+    /// Mass properties at time t (mass and moments linear in the burnt fraction; see `thrust`).
+    #[inline]
+    pub fn mass_state(&self, t: f64) -> MassState {
+        let f = self.thrust.burnt_fraction(t);
+        let ix = self.inertia_axial_kgm2.at(f);
+        let it = self.inertia_transverse_kgm2.at(f);
+        let mut inertia = Matrix3::from_diagonal(&Vector3::new(ix, it, it));
+        if self.imperfection.mu2 != 0.0 || self.imperfection.mu3 != 0.0 {
+            inertia += self.products_of_inertia();
+        }
+        MassState {
+            mass: self.mass_kg.at(f),
+            mass_flow_out: (self.mass_kg.ignition - self.mass_kg.burnout)
+                * self.thrust.burn_rate(t),
+            cg_from_nose: self.cg_from_nose_m.at(f),
+            inertia,
+        }
+    }
+
+    /// Thrust force and its moment about the centre of mass, body axes.
+    ///
+    /// Direction (1, α_z, −α_y) normalised (Cochran 1980 eq. A-6); applied at the thrust point
+    /// ℓ_c aft of C, offset (0, δ_y, δ_z) from the axis; moment r × F, which for δ = 0 is
+    /// −ℓ_c F_T (0, α_y, α_z) (Cochran 1980 eqs. A-8, D-2; Duncan eqs. 21–23).
+    #[inline]
+    pub fn thrust_wrench(&self, t: f64, ms: &MassState) -> Wrench {
+        let f = self.thrust.force(t);
+        if f == 0.0 {
+            return Wrench::default();
+        }
+        let im = &self.imperfection;
+        let dir = Vector3::new(1.0, im.alpha_z, -im.alpha_y).normalize();
+        let force = dir * f;
+        let lc = self.thrust_point_from_nose_m - ms.cg_from_nose;
+        let r = Vector3::new(-lc, im.offset_y, im.offset_z);
+        Wrench {
+            force,
+            moment: r.cross(&force),
+        }
+    }
+
+    /// Jet damping moment −ṁ ℓ_e² (0, q, r) about C (Duncan eqs. 19–20 with the internal-flow
+    /// term ℓ_p neglected), only when enabled.
+    #[inline]
+    pub fn jet_damping_moment(&self, ms: &MassState, omega_body: &Vector3<f64>) -> Vector3<f64> {
+        if !self.jet_damping || ms.mass_flow_out == 0.0 {
+            return Vector3::zeros();
+        }
+        let le = self.nozzle_exit_from_nose_m - ms.cg_from_nose;
+        -ms.mass_flow_out * le * le * Vector3::new(0.0, omega_body.y, omega_body.z)
+    }
+
+    /// Aerodynamic force and moment about C, body axes, for air-relative velocity `v_air`
+    /// (body axes) and body rates `omega` (Duncan eqs. 30–32; Cochran 1980 eqs. A-9 to A-12).
+    #[inline]
+    pub fn aero_wrench(
+        &self,
+        v_air: &Vector3<f64>,
+        omega: &Vector3<f64>,
+        air: &Air,
+        ms: &MassState,
+    ) -> (Wrench, f64) {
+        let v = v_air.norm();
+        if v < 1e-9 {
+            return (Wrench::default(), 0.0);
+        }
+        let mach = v / air.speed_of_sound_mps;
+        let c = self.aero.coefficients(mach);
+        let qs = 0.5 * air.density_kgm3 * v * v * self.aero.reference_area_m2;
+        let d = self.aero.reference_length_m;
+        // α* = tan⁻¹(w/u), β = sin⁻¹(v/V) (Cochran 1980 App. A).
+        let sin_beta = (v_air.y / v).clamp(-1.0, 1.0);
+        let alpha = v_air.z.atan2(v_air.x);
+        let fx = -qs * c.axial;
+        let fy = -qs * c.normal_slope * sin_beta;
+        let fz = -qs * c.normal_slope * alpha.sin();
+        // Normal force acts at the centre of pressure ℓ_cp aft of C: moment (0, ℓ_cp F_z, −ℓ_cp F_y).
+        let lcp = c.cp_from_nose - ms.cg_from_nose;
+        let k = qs * d * d / (2.0 * v);
+        let moment = Vector3::new(
+            k * c.roll_damping * omega.x,
+            lcp * fz + k * c.pitch_damping * omega.y,
+            -lcp * fy + k * c.pitch_damping * omega.z,
+        );
+        (
+            Wrench {
+                force: Vector3::new(fx, fy, fz),
+                moment,
+            },
+            mach,
+        )
+    }
+
+    pub fn without_imperfections(&self) -> Rocket {
+        Rocket {
+            imperfection: Imperfection::default(),
+            ..self.clone()
+        }
+    }
+}

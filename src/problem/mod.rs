@@ -1,0 +1,135 @@
+//! Problem files: the TOML schema (unknown keys rejected), conversion of units at the edge, and
+//! validation into a typed [`System`]. Every error names the field, the value and the allowed
+//! range.
+//!
+//! A problem is kept as a TOML document so that a sweep or the optimizer can set any numeric
+//! key by its dotted name ([`ProblemDoc::with`]) and re-validate.
+
+mod raw;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use crate::model::system::System;
+
+pub use validate::ProblemError;
+
+/// A parsed, not yet validated problem document.
+#[derive(Clone, Debug)]
+pub struct ProblemDoc {
+    value: toml::Table,
+    /// Directory of the problem file (relative paths such as `eng_file` resolve against it).
+    base_dir: PathBuf,
+    source: String,
+}
+
+/// A validated problem.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    pub name: String,
+    pub description: String,
+    pub system: System,
+}
+
+impl ProblemDoc {
+    pub fn load(path: &Path) -> Result<ProblemDoc, ProblemError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ProblemError::file(path, format!("cannot read the problem file: {e}")))?;
+        let base_dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        ProblemDoc::parse(&text, &base_dir, &path.display().to_string())
+    }
+
+    pub fn parse(text: &str, base_dir: &Path, source: &str) -> Result<ProblemDoc, ProblemError> {
+        let value: toml::Table = text.parse().map_err(|e: toml::de::Error| ProblemError {
+            field: String::new(),
+            message: format!("{source}: not valid TOML: {}", e.message()),
+        })?;
+        Ok(ProblemDoc {
+            value,
+            base_dir: base_dir.to_path_buf(),
+            source: source.to_string(),
+        })
+    }
+
+    /// Set a numeric key by its dotted name (e.g. `launcher.frequency_hz`), creating it in an
+    /// existing table if absent (the schema then decides whether it is allowed).
+    pub fn set(&mut self, key: &str, x: f64) -> Result<(), ProblemError> {
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(ProblemError::field(
+                key,
+                format!("'{key}' is not a dotted key"),
+            ));
+        }
+        let mut table = &mut self.value;
+        for p in &parts[..parts.len() - 1] {
+            table = match table.get_mut(*p) {
+                Some(toml::Value::Table(t)) => t,
+                Some(_) => {
+                    return Err(ProblemError::field(key, format!("'{p}' is not a table")));
+                }
+                None => {
+                    return Err(ProblemError::field(
+                        key,
+                        format!("no table '{p}' in the problem"),
+                    ))
+                }
+            };
+        }
+        let leaf = parts[parts.len() - 1];
+        match table.get(leaf) {
+            None | Some(toml::Value::Float(_)) | Some(toml::Value::Integer(_)) => {
+                table.insert(leaf.to_string(), toml::Value::Float(x));
+                Ok(())
+            }
+            Some(other) => Err(ProblemError::field(
+                key,
+                format!("is a {}, not a number", other.type_str()),
+            )),
+        }
+    }
+
+    /// A copy with one numeric key changed.
+    pub fn with(&self, key: &str, x: f64) -> Result<ProblemDoc, ProblemError> {
+        let mut d = self.clone();
+        d.set(key, x)?;
+        Ok(d)
+    }
+
+    /// Read a numeric key (after defaults are not applied: only what the file says).
+    pub fn get(&self, key: &str) -> Option<f64> {
+        let mut v: Option<&toml::Value> = None;
+        let mut table = &self.value;
+        for (i, p) in key.split('.').enumerate() {
+            let next = table.get(p)?;
+            if i + 1 == key.split('.').count() {
+                v = Some(next);
+            } else {
+                table = next.as_table()?;
+            }
+        }
+        match v? {
+            toml::Value::Float(f) => Some(*f),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
+    }
+
+    pub fn validate(&self) -> Result<Problem, ProblemError> {
+        let raw = raw::deserialize(&self.value, &self.source)?;
+        validate::build(raw, &self.base_dir)
+    }
+
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+}
+
+impl Problem {
+    pub fn load(path: &Path) -> Result<Problem, ProblemError> {
+        ProblemDoc::load(path)?.validate()
+    }
+}

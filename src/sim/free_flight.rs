@@ -1,0 +1,151 @@
+//! Six-degree-of-freedom free flight of the variable-mass rocket after end of guidance.
+//!
+//! The rotational state is carried in a non-rolling frame N (x_N on the symmetry axis, N turning
+//! with the body's transverse angular velocity only), as in Cochran 1980 App. D (eqs. D-3 to
+//! D-5, "transverse angular velocity components of a non-rolling coordinate frame"): the body is
+//! N rolled by φ about x. For a spinning rocket this removes the spin-rate oscillation of the
+//! body-axis rates and of the attitude, so the integrator steps at the rate of the physics
+//! (aerodynamic and precession frequencies) instead of the spin rate.
+//!
+//! State (14): r, v in E; unit quaternion of N (N → E, w x y z); roll φ of the body in N;
+//! Ω = angular velocity in N components (p, q_N, r_N).
+//!   m v̇ = R_b (F_thrust + F_aero) + m g                (Cochran 1980 eq. A-6; Duncan eqs. 5, 9, 15)
+//!   J_N Ω̇ = M_N − ω_N × (J_N Ω) − J̇_N Ω, ω_N = (0, q_N, r_N), J_N = R_x(φ) J_b R_x(φ)ᵀ
+//!                                                     (Duncan eq. 14 / Cochran eq. A-8 written in N;
+//!                                                     the İ ω terms are left out, see `sim::chain`)
+//!   q̇_N = ½ q_N ⊗ (0, ω_N),  φ̇ = p                    (quaternion form of Duncan eqs. 2–4)
+//! Aerodynamics: Duncan eqs. 30–32 with Mach-tabulated coefficients (Cochran 1980 Table 3).
+
+use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
+
+use crate::model::environment::Environment;
+use crate::model::rocket::Rocket;
+
+pub const N_FLIGHT: usize = 14;
+pub type FlightState = SVector<f64, N_FLIGHT>;
+
+pub struct FreeFlight<'a> {
+    pub rocket: &'a Rocket,
+    pub env: &'a Environment,
+}
+
+/// Unpacked free-flight state.
+#[derive(Clone, Copy, Debug)]
+pub struct FlightView {
+    pub r: Vector3<f64>,
+    pub v: Vector3<f64>,
+    /// Body → E rotation.
+    pub rot: Matrix3<f64>,
+    /// Body angular velocity, body components (p, q, r).
+    pub omega_body: Vector3<f64>,
+}
+
+#[inline]
+fn roll(phi: f64) -> Matrix3<f64> {
+    let (s, c) = phi.sin_cos();
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// State at end of guidance: N coincides with the body axes (φ = 0).
+pub fn pack(
+    r: &Vector3<f64>,
+    v: &Vector3<f64>,
+    rot: &Matrix3<f64>,
+    omega_body: &Vector3<f64>,
+) -> FlightState {
+    let q = UnitQuaternion::from_matrix(rot);
+    let mut y = FlightState::zeros();
+    y.fixed_rows_mut::<3>(0).copy_from(r);
+    y.fixed_rows_mut::<3>(3).copy_from(v);
+    y[6] = q.w;
+    y[7] = q.i;
+    y[8] = q.j;
+    y[9] = q.k;
+    y[10] = 0.0;
+    y.fixed_rows_mut::<3>(11).copy_from(omega_body);
+    y
+}
+
+#[inline]
+fn n_rotation(y: &FlightState) -> Matrix3<f64> {
+    // The integrator does not keep |q| = 1 exactly; normalising here is the projection.
+    UnitQuaternion::from_quaternion(Quaternion::new(y[6], y[7], y[8], y[9]))
+        .to_rotation_matrix()
+        .into_inner()
+}
+
+#[inline]
+pub fn view(y: &FlightState) -> FlightView {
+    let rx = roll(y[10]);
+    let omega_n = Vector3::new(y[11], y[12], y[13]);
+    FlightView {
+        r: Vector3::new(y[0], y[1], y[2]),
+        v: Vector3::new(y[3], y[4], y[5]),
+        rot: n_rotation(y) * rx,
+        omega_body: rx.transpose() * omega_n,
+    }
+}
+
+impl FreeFlight<'_> {
+    #[inline]
+    pub fn derivative(&self, t: f64, y: &FlightState) -> FlightState {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let rn = n_rotation(y);
+        let rx = roll(y[10]);
+        let rb = rn * rx;
+        let omega_n = Vector3::new(y[11], y[12], y[13]);
+        let omega_b = rx.transpose() * omega_n;
+        let ms = self.rocket.mass_state(t);
+        let v_air_body = rb.transpose() * (v - self.env.wind_mps);
+        let air = self.env.air_at(&r);
+        let thrust = self.rocket.thrust_wrench(t, &ms);
+        let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
+        let force_body = thrust.force + aero.force;
+        let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);
+        let accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        let moment_n = rx * moment_b;
+        let frame_rate = Vector3::new(0.0, omega_n.y, omega_n.z);
+        let jb = ms.inertia;
+        let symmetric =
+            jb[(0, 1)] == 0.0 && jb[(0, 2)] == 0.0 && jb[(1, 2)] == 0.0 && jb[(1, 1)] == jb[(2, 2)];
+        let omega_dot = if symmetric {
+            // J_N = J_b for a body of revolution; J̇_N = 0.
+            let h = Vector3::new(
+                jb[(0, 0)] * omega_n.x,
+                jb[(1, 1)] * omega_n.y,
+                jb[(2, 2)] * omega_n.z,
+            );
+            let rhs = moment_n - frame_rate.cross(&h);
+            Vector3::new(rhs.x / jb[(0, 0)], rhs.y / jb[(1, 1)], rhs.z / jb[(2, 2)])
+        } else {
+            let jn = rx * jb * rx.transpose();
+            // d/dt R_x(φ) = φ̇ K R_x(φ), K = [e_x]×, so J̇_N = p (K J_N − J_N K).
+            let k = Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0);
+            let jn_dot = omega_n.x * (k * jn - jn * k);
+            let rhs = moment_n - frame_rate.cross(&(jn * omega_n)) - jn_dot * omega_n;
+            jn.lu()
+                .solve(&rhs)
+                .unwrap_or_else(|| Vector3::repeat(f64::NAN))
+        };
+        let q = Quaternion::new(y[6], y[7], y[8], y[9]);
+        let qd = q * Quaternion::new(0.0, 0.0, omega_n.y, omega_n.z) * 0.5;
+        let mut d = FlightState::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&v);
+        d.fixed_rows_mut::<3>(3).copy_from(&accel);
+        d[6] = qd.w;
+        d[7] = qd.i;
+        d[8] = qd.j;
+        d[9] = qd.k;
+        d[10] = omega_n.x;
+        d.fixed_rows_mut::<3>(11).copy_from(&omega_dot);
+        d
+    }
+}
+
+impl crate::sim::integrator::OdeSystem<N_FLIGHT> for FreeFlight<'_> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &FlightState) -> Result<FlightState, String> {
+        Ok(self.derivative(t, y))
+    }
+}

@@ -1,0 +1,5 @@
+//! Simulation: the integrator, one type per phase, and the trajectory driver.
+pub mod chain;
+pub mod free_flight;
+pub mod integrator;
+pub mod trajectory;

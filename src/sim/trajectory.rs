@@ -1,0 +1,892 @@
+//! The trajectory driver: sequences the phases of DESIGN.md §1 (detent → guidance → tip-off →
+//! free flight) and locates the phase changes as events. Each phase owns its right-hand side
+//! (`sim::chain` for the phases in contact with the launcher, `sim::free_flight` after EOG);
+//! this file only hands states from one to the next.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use nalgebra::{Matrix3, SVector, Vector3};
+use serde::Serialize;
+
+use crate::model::launcher::{Joint, JointKind};
+use crate::model::system::{EndCondition, RailTwist, System};
+use crate::sim::chain::{Chain, ChainDynamics, ChainState, MAX_JOINTS};
+use crate::sim::free_flight::{self, FlightState, FreeFlight};
+use crate::sim::integrator::{self, Direction, Event, IntegrationError, OdeSystem, Outcome};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    Detent,
+    Guidance,
+    TipOff,
+    FreeFlight,
+}
+
+impl Phase {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Phase::Detent => "detent",
+            Phase::Guidance => "guidance",
+            Phase::TipOff => "tip-off",
+            Phase::FreeFlight => "free flight",
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum SimError {
+    #[error("{phase} phase: {source}")]
+    Integration {
+        phase: &'static str,
+        source: IntegrationError,
+    },
+    #[error("the detent never releases: peak thrust {peak_n} N does not exceed the detent force {detent_n} N (launcher.detent_force_n must be below the peak thrust)")]
+    NeverReleased { peak_n: f64, detent_n: f64 },
+    #[error("{phase} phase: the rocket did not reach {target_m} m of rail travel by t = {t_s} s (thrust too low to leave the launcher?)")]
+    Stalled {
+        phase: &'static str,
+        target_m: f64,
+        t_s: f64,
+    },
+    #[error("the end condition was not reached by end.max_time_s = {0} s")]
+    EndNotReached(f64),
+    #[error("the end time {end_s} s comes before the end of guidance at {eog_s} s (end.time_s must be later)")]
+    EndBeforeEog { end_s: f64, eog_s: f64 },
+    #[error("rail twist: {0}")]
+    Rail(String),
+    #[error("launcher static equilibrium under the rocket's weight not found: {0}")]
+    Equilibrium(String),
+}
+
+/// Summary of the state at end of guidance (last contact).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EogSummary {
+    pub t_s: f64,
+    pub speed_mps: f64,
+    pub spin_hz: f64,
+    /// Roll angle of the rocket relative to the launcher, in [0, 2π).
+    pub roll_rad: f64,
+    pub travel_m: f64,
+    /// Launcher joint angles and rates by joint name (rad, rad/s).
+    pub launcher_rad: BTreeMap<String, f64>,
+    pub launcher_rate_radps: BTreeMap<String, f64>,
+    /// Rocket 3-2-1 Euler angles (ψ, θ, φ) and body rates (p, q, r).
+    pub euler_rad: [f64; 3],
+    pub body_rate_radps: [f64; 3],
+    pub position_m: [f64; 3],
+    pub velocity_mps: [f64; 3],
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PointSummary {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub vx_mps: f64,
+    pub vy_mps: f64,
+    pub vz_mps: f64,
+    pub speed_mps: f64,
+    /// Flight-path angles: tan ψ_w = ẏ/ẋ, sin γ = −ż/V (Cochran 1980 eqs. A-15a, A-15b).
+    pub psi_w_rad: f64,
+    pub gamma_rad: f64,
+    pub euler_rad: [f64; 3],
+    pub body_rate_radps: [f64; 3],
+    pub mass_kg: f64,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RailSummary {
+    /// Helical-rail lead k (rad of roll per m of travel) and roll at zero travel φ₀.
+    pub lead_rad_per_m: f64,
+    pub roll_at_start_rad: f64,
+    pub twist_m_per_rev: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    pub detent_release_s: f64,
+    /// Start of tip-off (forward support leaves), when there is tip-off.
+    pub tipoff_start_s: Option<f64>,
+    pub eog: EogSummary,
+    pub burnout: PointSummary,
+    pub end: PointSummary,
+    /// Downrange distance of the centre of mass at the end, m.
+    pub range_m: f64,
+    pub rail: RailSummary,
+    pub steps: usize,
+    pub rhs_evals: usize,
+}
+
+/// One recorded point of the trajectory.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Sample {
+    pub t_s: f64,
+    pub phase: Phase,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub vx_mps: f64,
+    pub vy_mps: f64,
+    pub vz_mps: f64,
+    pub speed_mps: f64,
+    pub psi_rad: f64,
+    pub theta_rad: f64,
+    pub phi_rad: f64,
+    pub p_radps: f64,
+    pub q_radps: f64,
+    pub r_radps: f64,
+    pub mass_kg: f64,
+    /// Rail travel (contact phases only), m.
+    pub travel_m: Option<f64>,
+    /// Launcher joint angles (rad) and rates (rad/s) during contact, keyed `<joint>_rad` and
+    /// `<joint>_rate_radps`; absent in free flight.
+    #[serde(flatten)]
+    pub launcher: BTreeMap<String, f64>,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Trajectory {
+    pub summary: Summary,
+    pub samples: Vec<Sample>,
+}
+
+/// 3-2-1 Euler angles (ψ, θ, φ) of a body → earth rotation matrix (DESIGN.md §3).
+pub fn euler_321(r: &Matrix3<f64>) -> [f64; 3] {
+    [
+        r[(1, 0)].atan2(r[(0, 0)]),
+        (-r[(2, 0)]).clamp(-1.0, 1.0).asin(),
+        r[(2, 1)].atan2(r[(2, 2)]),
+    ]
+}
+
+/// Body → earth rotation of the unloaded launch axis: Rz(azimuth) · Ry(elevation).
+pub fn launch_frame(elevation: f64, azimuth: f64) -> Matrix3<f64> {
+    let (se, ce) = elevation.sin_cos();
+    let (sa, ca) = azimuth.sin_cos();
+    let rz = Matrix3::new(ca, -sa, 0.0, sa, ca, 0.0, 0.0, 0.0, 1.0);
+    let ry = Matrix3::new(ce, 0.0, se, 0.0, 1.0, 0.0, -se, 0.0, ce);
+    rz * ry
+}
+
+/// The rail geometry resolved once per system (see [`RailTwist::SpinAtEog`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ResolvedRail {
+    lead: f64,
+    offset: f64,
+}
+
+/// A system ready to fly, with its rail twist resolved.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    system: System,
+    rail: ResolvedRail,
+}
+
+/// Indices of the rail joints after the launcher joints.
+struct ChainLayout {
+    n_launcher: usize,
+    screw: usize,
+    tip: [usize; 2],
+}
+
+fn layout(system: &System) -> ChainLayout {
+    let n_launcher = system.launcher.chain().joints.len();
+    ChainLayout {
+        n_launcher,
+        screw: n_launcher,
+        tip: [n_launcher + 1, n_launcher + 2],
+    }
+}
+
+fn wrap_2pi(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w >= 2.0 * PI {
+        0.0
+    } else {
+        w
+    }
+}
+
+impl Simulator {
+    pub fn new(system: System) -> Result<Self, SimError> {
+        let rail = &system.rail;
+        let total = rail.total_travel_m();
+        let resolved = match rail.twist {
+            RailTwist::Straight => ResolvedRail {
+                lead: 0.0,
+                offset: rail.roll_at_eog_rad,
+            },
+            RailTwist::Lead { twist_m_per_rev } => {
+                let lead = 2.0 * PI / twist_m_per_rev;
+                ResolvedRail {
+                    lead,
+                    offset: rail.roll_at_eog_rad - lead * total,
+                }
+            }
+            RailTwist::SpinAtEog { spin_hz } => {
+                // Fixed point on k: the EOG speed depends weakly on k through the roll inertia
+                // coupled to travel (m + k² I_x effective mass), so k = 2π f / V_EOG(k) converges
+                // in a few iterations. Flown with the nominal rocket on the rigid launcher.
+                let reference = system.nominal().rigid();
+                let mut lead = 0.0;
+                let mut converged = false;
+                for _ in 0..50 {
+                    let probe = Simulator {
+                        system: reference.clone(),
+                        rail: ResolvedRail {
+                            lead,
+                            offset: rail.roll_at_eog_rad - lead * total,
+                        },
+                    };
+                    let eog = probe.fly_contact(false)?.eog;
+                    let v = eog.pose.velocity.norm();
+                    let new_lead = 2.0 * PI * spin_hz / v;
+                    let done = (new_lead - lead).abs() <= 1e-13 * new_lead.abs().max(1e-300);
+                    lead = new_lead;
+                    if done {
+                        converged = true;
+                        break;
+                    }
+                }
+                if !converged {
+                    return Err(SimError::Rail(format!(
+                        "the twist for a {spin_hz} Hz spin at EOG did not converge"
+                    )));
+                }
+                ResolvedRail {
+                    lead,
+                    offset: rail.roll_at_eog_rad - lead * total,
+                }
+            }
+        };
+        Ok(Simulator {
+            system,
+            rail: resolved,
+        })
+    }
+
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The same simulator (same rail) with a different system variant: used for the rigid and
+    /// nominal runs of one design, which must share the rail hardware.
+    pub fn with_system(&self, system: System) -> Simulator {
+        Simulator {
+            system,
+            rail: self.rail,
+        }
+    }
+
+    pub fn rigid(&self) -> Simulator {
+        self.with_system(self.system.rigid())
+    }
+
+    pub fn nominal(&self) -> Simulator {
+        self.with_system(self.system.nominal())
+    }
+
+    /// Build the system chain: launcher joints, rail screw, tip-off joints at P.
+    pub fn chain(&self) -> Chain {
+        let s = &self.system;
+        let lc = s.launcher.chain();
+        let mut joints = lc.joints.clone();
+        let cg0 = s.rocket.cg_from_nose_m.ignition;
+        // Nose position on the launch axis at ignition: the CM is pivot_to_cg aft of O.
+        let nose0 = -s.pivot_to_cg_m + cg0;
+        joints.push(Joint {
+            name: "rail",
+            kind: JointKind::Screw {
+                lead_rad_per_m: self.rail.lead,
+            },
+            axis: Vector3::x(),
+            point: lc.rail_origin + Vector3::new(nose0, 0.0, 0.0),
+            offset: self.rail.offset,
+            stiffness: 0.0,
+            damping: 0.0,
+            free: false,
+        });
+        let p = s.rail.tipoff_pivot_from_nose_m;
+        let mut tz = Joint::revolute("tipoff_yaw", Vector3::z(), Vector3::new(-p, 0.0, 0.0));
+        tz.free = false;
+        let mut ty = Joint::revolute("tipoff_pitch", Vector3::y(), Vector3::zeros());
+        ty.free = false;
+        joints.push(tz);
+        joints.push(ty);
+        let screw = lc.joints.len();
+        Chain {
+            joints,
+            launcher_bodies: lc.bodies,
+            ground: launch_frame(s.launch.elevation_rad, s.launch.azimuth_rad),
+            screw,
+            nose_in_rocket_frame: p,
+        }
+    }
+
+    fn free_mask(&self, chain: &Chain, phase: Phase) -> [bool; MAX_JOINTS] {
+        let lay = layout(&self.system);
+        let mut free = [false; MAX_JOINTS];
+        for (f, joint) in free.iter_mut().zip(&chain.joints).take(lay.n_launcher) {
+            *f = joint.free;
+        }
+        match phase {
+            Phase::Detent => {}
+            Phase::Guidance => free[lay.screw] = true,
+            Phase::TipOff => {
+                free[lay.screw] = true;
+                free[lay.tip[0]] = true;
+                free[lay.tip[1]] = true;
+            }
+            Phase::FreeFlight => {}
+        }
+        free
+    }
+
+    /// The time the detent releases: first time the thrust reaches the detent force (exact on
+    /// the piecewise-linear thrust table).
+    fn release_time(&self) -> Result<f64, SimError> {
+        let th = &self.system.rocket.thrust;
+        let fd = self.system.detent_force_n;
+        let ts = th.breakpoints();
+        let mut prev_t = ts[0];
+        let mut prev_f = th.force(prev_t);
+        if prev_f >= fd {
+            return Ok(prev_t);
+        }
+        for &t in &ts[1..] {
+            let f = th.force(t);
+            if f >= fd {
+                let w = (fd - prev_f) / (f - prev_f);
+                return Ok(prev_t + w * (t - prev_t));
+            }
+            prev_t = t;
+            prev_f = f;
+        }
+        Err(SimError::NeverReleased {
+            peak_n: th.peak(),
+            detent_n: fd,
+        })
+    }
+
+    /// Static equilibrium of the loaded launcher (thrust off): K q = Q_gravity(q), by
+    /// fixed-point iteration (gravity stiffness is small against the springs).
+    fn equilibrium(&self, chain: &Chain) -> Result<ChainState, SimError> {
+        let mut y = ChainState::zeros();
+        if !self.system.start_in_equilibrium {
+            return Ok(y);
+        }
+        let free = self.free_mask(chain, Phase::Detent);
+        if !free.iter().any(|f| *f) {
+            return Ok(y);
+        }
+        let dynamics = ChainDynamics {
+            chain,
+            free,
+            rocket: &self.system.rocket,
+            env: &self.system.env,
+            thrust_on: false,
+        };
+        for _ in 0..200 {
+            let r = dynamics
+                .static_residual(0.0, &y)
+                .map_err(SimError::Equilibrium)?;
+            let mut change: f64 = 0.0;
+            for j in 0..chain.joints.len() {
+                if free[j] {
+                    let dq = r[j] / chain.joints[j].stiffness;
+                    y[j] += dq;
+                    change = change.max(dq.abs());
+                }
+            }
+            if change < 1e-15 {
+                return Ok(y);
+            }
+        }
+        Err(SimError::Equilibrium(
+            "no convergence in 200 iterations (launcher too soft for the rocket's weight?)".into(),
+        ))
+    }
+
+    /// Fly only the contact phases (for rail resolution and fast checks).
+    fn fly_contact(&self, record: bool) -> Result<ContactResult, SimError> {
+        let chain = self.chain();
+        let mut rec = Recorder::new(record);
+        self.contact_phases(&chain, &mut rec)
+    }
+
+    fn contact_phases(&self, chain: &Chain, rec: &mut Recorder) -> Result<ContactResult, SimError> {
+        let s = &self.system;
+        let settings = &s.integrator;
+        let knots = s.rocket.thrust.breakpoints();
+        let lay = layout(s);
+        let t_release = self.release_time()?;
+        let mut y = self.equilibrium(chain)?;
+        let mut steps = 0;
+        let mut evals = 0;
+
+        // Detent: rocket held, launcher already responding to the misalignment torque.
+        let det = ChainDynamics {
+            chain,
+            free: self.free_mask(chain, Phase::Detent),
+            rocket: &s.rocket,
+            env: &s.env,
+            thrust_on: true,
+        };
+        let mut t = 0.0;
+        if t_release > 0.0 {
+            let out = segmented(
+                &det,
+                settings,
+                0.0,
+                y,
+                t_release,
+                knots,
+                &[],
+                &mut |t, y| rec.contact(self, chain, Phase::Detent, t, y),
+            )
+            .map_err(|e| SimError::Integration {
+                phase: "detent",
+                source: e,
+            })?;
+            y = out.y;
+            t = out.t;
+            steps += out.steps;
+            evals += out.rhs_evals;
+        } else {
+            rec.contact(self, chain, Phase::Detent, 0.0, &y);
+        }
+
+        // Guidance: slide (and turn, on helical rails) to the end of the guidance length.
+        let t_limit = t + 60.0;
+        let screw = lay.screw;
+        let lg = s.rail.guidance_length_m;
+        let g_end = move |_t: f64, y: &ChainState| y[screw] - lg;
+        let guid = ChainDynamics {
+            free: self.free_mask(chain, Phase::Guidance),
+            ..det
+        };
+        let ev = [Event {
+            g: &g_end,
+            direction: Direction::Rising,
+            terminal: true,
+        }];
+        let out = segmented(&guid, settings, t, y, t_limit, knots, &ev, &mut |t, y| {
+            rec.contact(self, chain, Phase::Guidance, t, y)
+        })
+        .map_err(|e| SimError::Integration {
+            phase: "guidance",
+            source: e,
+        })?;
+        steps += out.steps;
+        evals += out.rhs_evals;
+        if out.event.is_none() {
+            return Err(SimError::Stalled {
+                phase: "guidance",
+                target_m: lg,
+                t_s: out.t,
+            });
+        }
+        y = out.y;
+        t = out.t;
+        y[screw] = lg;
+
+        let mut tipoff_start = None;
+        if s.rail.tipoff_length_m > 0.0 {
+            tipoff_start = Some(t);
+            let total = s.rail.total_travel_m();
+            let g_tip = move |_t: f64, y: &ChainState| y[screw] - total;
+            let tip = ChainDynamics {
+                free: self.free_mask(chain, Phase::TipOff),
+                ..det
+            };
+            let ev = [Event {
+                g: &g_tip,
+                direction: Direction::Rising,
+                terminal: true,
+            }];
+            let out = segmented(&tip, settings, t, y, t + 60.0, knots, &ev, &mut |t, y| {
+                rec.contact(self, chain, Phase::TipOff, t, y)
+            })
+            .map_err(|e| SimError::Integration {
+                phase: "tip-off",
+                source: e,
+            })?;
+            steps += out.steps;
+            evals += out.rhs_evals;
+            if out.event.is_none() {
+                return Err(SimError::Stalled {
+                    phase: "tip-off",
+                    target_m: total,
+                    t_s: out.t,
+                });
+            }
+            y = out.y;
+            t = out.t;
+            y[screw] = total;
+        }
+
+        let kin = chain.kinematics(&y);
+        let ms = s.rocket.mass_state(t);
+        let pose = chain.rocket_pose(&kin, ms.cg_from_nose);
+        Ok(ContactResult {
+            t_release,
+            tipoff_start,
+            eog: EogPoint { t, y, pose },
+            steps,
+            evals,
+        })
+    }
+
+    /// Fly the whole trajectory. `record` keeps every accepted step as a sample.
+    pub fn run(&self, record: bool) -> Result<Trajectory, SimError> {
+        let s = &self.system;
+        let chain = self.chain();
+        let mut rec = Recorder::new(record);
+        let contact = self.contact_phases(&chain, &mut rec)?;
+        let eog = &contact.eog;
+        let eog_summary = self.eog_summary(&chain, eog);
+
+        let ff = FreeFlight {
+            rocket: &s.rocket,
+            env: &s.env,
+        };
+        let omega_body = eog.pose.rot.transpose() * eog.pose.omega;
+        let y0 = free_flight::pack(&eog.pose.cm, &eog.pose.velocity, &eog.pose.rot, &omega_body);
+        let knots = s.rocket.thrust.breakpoints();
+        let settings = &s.integrator;
+        let t_bo = s.rocket.thrust.burnout_time();
+        let mut steps = contact.steps;
+        let mut evals = contact.evals;
+        let fail = |e| SimError::Integration {
+            phase: "free flight",
+            source: e,
+        };
+
+        // Burnout is a segment boundary (the thrust knots include it).
+        let mut y = y0;
+        let mut t = eog.t;
+        let mut burnout_state = None;
+        let end_time = match s.end {
+            EndCondition::Time { t_s } => {
+                if t_s < eog.t {
+                    return Err(SimError::EndBeforeEog {
+                        end_s: t_s,
+                        eog_s: eog.t,
+                    });
+                }
+                t_s
+            }
+            _ => s.max_time_s,
+        };
+        let x_target = match s.end {
+            EndCondition::Range { x_m } => x_m,
+            _ => f64::INFINITY,
+        };
+        let ground = s.env.pivot_height_m;
+        let g_range = move |_t: f64, y: &FlightState| y[0] - x_target;
+        let g_impact = move |_t: f64, y: &FlightState| y[2] - ground;
+        let events_range = [Event {
+            g: &g_range,
+            direction: Direction::Rising,
+            terminal: true,
+        }];
+        let events_impact = [Event {
+            g: &g_impact,
+            direction: Direction::Rising,
+            terminal: true,
+        }];
+        let events: &[Event<'_, 14>] = match s.end {
+            EndCondition::Time { .. } => &[],
+            EndCondition::Range { .. } => &events_range,
+            EndCondition::Impact => &events_impact,
+        };
+        let mut observer = |t: f64, y: &FlightState| rec.flight(s, t, y);
+        let mut ended = false;
+        if t_bo > t && t_bo < end_time {
+            let out =
+                segmented(&ff, settings, t, y, t_bo, knots, events, &mut observer).map_err(fail)?;
+            steps += out.steps;
+            evals += out.rhs_evals;
+            y = out.y;
+            t = out.t;
+            if out.event.is_some() {
+                ended = true;
+            } else {
+                burnout_state = Some((t, y));
+            }
+        }
+        if !ended {
+            let out = segmented(&ff, settings, t, y, end_time, knots, events, &mut observer)
+                .map_err(fail)?;
+            steps += out.steps;
+            evals += out.rhs_evals;
+            y = out.y;
+            t = out.t;
+            if out.event.is_none() && !matches!(s.end, EndCondition::Time { .. }) {
+                return Err(SimError::EndNotReached(s.max_time_s));
+            }
+        }
+        let end = point_summary(s, t, &y);
+        let burnout = match burnout_state {
+            Some((tb, yb)) => point_summary(s, tb, &yb),
+            None if t_bo <= eog.t => {
+                let omega_b = eog.pose.rot.transpose() * eog.pose.omega;
+                let yb =
+                    free_flight::pack(&eog.pose.cm, &eog.pose.velocity, &eog.pose.rot, &omega_b);
+                point_summary(s, eog.t, &yb)
+            }
+            None => end.clone(),
+        };
+        let summary = Summary {
+            detent_release_s: contact.t_release,
+            tipoff_start_s: contact.tipoff_start,
+            eog: eog_summary,
+            burnout,
+            range_m: end.x_m,
+            end,
+            rail: RailSummary {
+                lead_rad_per_m: self.rail.lead,
+                roll_at_start_rad: self.rail.offset,
+                twist_m_per_rev: if self.rail.lead != 0.0 {
+                    Some(2.0 * PI / self.rail.lead)
+                } else {
+                    None
+                },
+            },
+            steps,
+            rhs_evals: evals,
+        };
+        Ok(Trajectory {
+            summary,
+            samples: rec.samples,
+        })
+    }
+
+    fn eog_summary(&self, chain: &Chain, eog: &EogPoint) -> EogSummary {
+        let lay = layout(&self.system);
+        let omega_body = eog.pose.rot.transpose() * eog.pose.omega;
+        let mut angles = BTreeMap::new();
+        let mut rates = BTreeMap::new();
+        for j in 0..lay.n_launcher {
+            angles.insert(chain.joints[j].name.to_string(), eog.y[j]);
+            rates.insert(chain.joints[j].name.to_string(), eog.y[MAX_JOINTS + j]);
+        }
+        let v = eog.pose.velocity;
+        EogSummary {
+            t_s: eog.t,
+            speed_mps: v.norm(),
+            spin_hz: omega_body.x / (2.0 * PI),
+            roll_rad: wrap_2pi(self.rail.offset + self.rail.lead * eog.y[lay.screw]),
+            travel_m: eog.y[lay.screw],
+            launcher_rad: angles,
+            launcher_rate_radps: rates,
+            euler_rad: euler_321(&eog.pose.rot),
+            body_rate_radps: [omega_body.x, omega_body.y, omega_body.z],
+            position_m: [eog.pose.cm.x, eog.pose.cm.y, eog.pose.cm.z],
+            velocity_mps: [v.x, v.y, v.z],
+        }
+    }
+}
+
+struct EogPoint {
+    t: f64,
+    y: ChainState,
+    pose: crate::sim::chain::RocketPose,
+}
+
+struct ContactResult {
+    t_release: f64,
+    tipoff_start: Option<f64>,
+    eog: EogPoint,
+    steps: usize,
+    evals: usize,
+}
+
+fn point_summary(s: &System, t: f64, y: &FlightState) -> PointSummary {
+    let v = free_flight::view(y);
+    let rot = v.rot;
+    let speed = v.v.norm();
+    PointSummary {
+        t_s: t,
+        x_m: v.r.x,
+        y_m: v.r.y,
+        z_m: v.r.z,
+        vx_mps: v.v.x,
+        vy_mps: v.v.y,
+        vz_mps: v.v.z,
+        speed_mps: speed,
+        psi_w_rad: v.v.y.atan2(v.v.x),
+        gamma_rad: if speed > 0.0 {
+            (-v.v.z / speed).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        },
+        euler_rad: euler_321(&rot),
+        body_rate_radps: [v.omega_body.x, v.omega_body.y, v.omega_body.z],
+        mass_kg: s.rocket.mass_state(t).mass,
+    }
+}
+
+/// Integrate across the thrust-table breakpoints (where the thrust slope jumps) by restarting
+/// the integrator at each, so that no step straddles a discontinuity.
+#[allow(clippy::too_many_arguments)]
+fn segmented<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    settings: &crate::model::system::IntegratorSettings,
+    t0: f64,
+    y0: SVector<f64, N>,
+    t_stop: f64,
+    knots: &[f64],
+    events: &[Event<'_, N>],
+    observer: &mut dyn FnMut(f64, &SVector<f64, N>),
+) -> Result<Outcome<N>, IntegrationError> {
+    let mut t = t0;
+    let mut y = y0;
+    let mut steps = 0;
+    let mut rejected = 0;
+    let mut evals = 0;
+    let mut first = true;
+    let boundaries = knots
+        .iter()
+        .copied()
+        .filter(|&k| k > t0 && k < t_stop)
+        .chain(std::iter::once(t_stop));
+    for b in boundaries {
+        if b - t <= 1e-12 * b.abs().max(1.0) {
+            continue;
+        }
+        // The observer has already seen the segment's start point, except for the first one.
+        let mut skip_first = !first;
+        let mut obs = |tt: f64, yy: &SVector<f64, N>| {
+            if skip_first {
+                skip_first = false;
+            } else {
+                observer(tt, yy)
+            }
+        };
+        let out = integrator::integrate(
+            sys,
+            settings.method,
+            &settings.tolerances,
+            t,
+            y,
+            b,
+            events,
+            &mut obs,
+        )?;
+        first = false;
+        steps += out.steps;
+        rejected += out.rejected;
+        evals += out.rhs_evals;
+        t = out.t;
+        y = out.y;
+        if out.event.is_some() {
+            return Ok(Outcome {
+                t,
+                y,
+                event: out.event,
+                steps,
+                rejected,
+                rhs_evals: evals,
+            });
+        }
+    }
+    Ok(Outcome {
+        t,
+        y,
+        event: None,
+        steps,
+        rejected,
+        rhs_evals: evals,
+    })
+}
+
+/// Collects samples when asked to; otherwise does nothing (sweeps fly thousands of trajectories).
+struct Recorder {
+    on: bool,
+    samples: Vec<Sample>,
+}
+
+impl Recorder {
+    fn new(on: bool) -> Self {
+        Recorder {
+            on,
+            samples: Vec::new(),
+        }
+    }
+
+    fn contact(&mut self, sim: &Simulator, chain: &Chain, phase: Phase, t: f64, y: &ChainState) {
+        if !self.on {
+            return;
+        }
+        let s = &sim.system;
+        let kin = chain.kinematics(y);
+        let ms = s.rocket.mass_state(t);
+        let pose = chain.rocket_pose(&kin, ms.cg_from_nose);
+        let wb = pose.rot.transpose() * pose.omega;
+        let e = euler_321(&pose.rot);
+        let lay = layout(s);
+        let mut launcher = BTreeMap::new();
+        for j in 0..lay.n_launcher {
+            let name = chain.joints[j].name;
+            launcher.insert(format!("{name}_rad"), y[j]);
+            launcher.insert(format!("{name}_rate_radps"), y[MAX_JOINTS + j]);
+        }
+        if phase == Phase::TipOff {
+            for &j in &lay.tip {
+                let name = chain.joints[j].name;
+                launcher.insert(format!("{name}_rad"), y[j]);
+            }
+        }
+        self.samples.push(Sample {
+            t_s: t,
+            phase,
+            x_m: pose.cm.x,
+            y_m: pose.cm.y,
+            z_m: pose.cm.z,
+            vx_mps: pose.velocity.x,
+            vy_mps: pose.velocity.y,
+            vz_mps: pose.velocity.z,
+            speed_mps: pose.velocity.norm(),
+            psi_rad: e[0],
+            theta_rad: e[1],
+            phi_rad: e[2],
+            p_radps: wb.x,
+            q_radps: wb.y,
+            r_radps: wb.z,
+            mass_kg: ms.mass,
+            travel_m: Some(y[lay.screw]),
+            launcher,
+        });
+    }
+
+    fn flight(&mut self, s: &System, t: f64, y: &FlightState) {
+        if !self.on {
+            return;
+        }
+        let p = point_summary(s, t, y);
+        self.samples.push(Sample {
+            t_s: t,
+            phase: Phase::FreeFlight,
+            x_m: p.x_m,
+            y_m: p.y_m,
+            z_m: p.z_m,
+            vx_mps: p.vx_mps,
+            vy_mps: p.vy_mps,
+            vz_mps: p.vz_mps,
+            speed_mps: p.speed_mps,
+            psi_rad: p.euler_rad[0],
+            theta_rad: p.euler_rad[1],
+            phi_rad: p.euler_rad[2],
+            p_radps: p.body_rate_radps[0],
+            q_radps: p.body_rate_radps[1],
+            r_radps: p.body_rate_radps[2],
+            mass_kg: p.mass_kg,
+            travel_m: None,
+            launcher: BTreeMap::new(),
+        });
+    }
+}
