@@ -6,16 +6,17 @@ use super::table::Table1;
 pub struct Aero {
     pub reference_area_m2: f64,
     pub reference_length_m: f64,
+    // Tables are private so the shared-grid invariant of `new` holds.
     /// Axial-force coefficient C_A (positive = drag along −x).
-    pub axial: Table1,
+    axial: Table1,
     /// Normal-force slope C_Nα, per rad.
-    pub normal_slope: Table1,
+    normal_slope: Table1,
     /// Pitch/yaw damping C_mq = C_nr (per unit q d / 2V; negative is damping).
-    pub pitch_damping: Table1,
+    pitch_damping: Table1,
     /// Centre of pressure, m aft of the nose.
-    pub cp_from_nose: Table1,
+    cp_from_nose: Table1,
     /// Roll damping C_lp (per unit p d / 2V).
-    pub roll_damping: Table1,
+    roll_damping: Table1,
 }
 
 /// Coefficients at one Mach number.
@@ -29,13 +30,40 @@ pub struct Coefficients {
 }
 
 impl Aero {
+    /// Build from tables; the normal-force, damping and centre-of-pressure tables must share
+    /// one Mach grid (the problem schema has a single `mach` key for them), so that one lookup
+    /// serves all three.
+    pub fn new(
+        reference_area_m2: f64,
+        reference_length_m: f64,
+        axial: Table1,
+        normal_slope: Table1,
+        pitch_damping: Table1,
+        cp_from_nose: Table1,
+        roll_damping: Table1,
+    ) -> Result<Aero, String> {
+        if !normal_slope.same_grid(&pitch_damping) || !normal_slope.same_grid(&cp_from_nose) {
+            return Err("normal-force, pitch-damping and centre-of-pressure tables must share one Mach grid".into());
+        }
+        Ok(Aero {
+            reference_area_m2,
+            reference_length_m,
+            axial,
+            normal_slope,
+            pitch_damping,
+            cp_from_nose,
+            roll_damping,
+        })
+    }
+
     #[inline]
     pub fn coefficients(&self, mach: f64) -> Coefficients {
+        let loc = self.normal_slope.locate(mach);
         Coefficients {
             axial: self.axial.eval(mach),
-            normal_slope: self.normal_slope.eval(mach),
-            pitch_damping: self.pitch_damping.eval(mach),
-            cp_from_nose: self.cp_from_nose.eval(mach),
+            normal_slope: self.normal_slope.at(loc),
+            pitch_damping: self.pitch_damping.at(loc),
+            cp_from_nose: self.cp_from_nose.at(loc),
             roll_damping: self.roll_damping.eval(mach),
         }
     }
@@ -52,5 +80,11 @@ impl Aero {
             cp_from_nose: zero.clone(),
             roll_damping: zero,
         }
+    }
+}
+
+impl Aero {
+    pub fn cp_table(&self) -> &Table1 {
+        &self.cp_from_nose
     }
 }

@@ -64,6 +64,8 @@ pub struct Rocket {
 /// Mass properties at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MassState {
+    /// Thrust magnitude at this instant, N.
+    pub thrust: f64,
     pub mass: f64,
     /// Mass flow leaving through the nozzle, kg/s (≥ 0).
     pub mass_flow_out: f64,
@@ -116,7 +118,7 @@ impl Rocket {
     /// Mass properties at time t (mass and moments linear in the burnt fraction; see `thrust`).
     #[inline]
     pub fn mass_state(&self, t: f64) -> MassState {
-        let f = self.thrust.burnt_fraction(t);
+        let (thrust, f) = self.thrust.force_and_fraction(t);
         let ix = self.inertia_axial_kgm2.at(f);
         let it = self.inertia_transverse_kgm2.at(f);
         let mut inertia = Matrix3::from_diagonal(&Vector3::new(ix, it, it));
@@ -124,9 +126,10 @@ impl Rocket {
             inertia += self.products_of_inertia();
         }
         MassState {
+            thrust,
             mass: self.mass_kg.at(f),
-            mass_flow_out: (self.mass_kg.ignition - self.mass_kg.burnout)
-                * self.thrust.burn_rate(t),
+            mass_flow_out: (self.mass_kg.ignition - self.mass_kg.burnout) * thrust
+                / self.thrust.total_impulse(),
             cg_from_nose: self.cg_from_nose_m.at(f),
             inertia,
         }
@@ -138,8 +141,8 @@ impl Rocket {
     /// ℓ_c aft of C, offset (0, δ_y, δ_z) from the axis; moment r × F, which for δ = 0 is
     /// −ℓ_c F_T (0, α_y, α_z) (Cochran 1980 eqs. A-8, D-2; Duncan eqs. 21–23).
     #[inline]
-    pub fn thrust_wrench(&self, t: f64, ms: &MassState) -> Wrench {
-        let f = self.thrust.force(t);
+    pub fn thrust_wrench(&self, ms: &MassState) -> Wrench {
+        let f = ms.thrust;
         if f == 0.0 {
             return Wrench::default();
         }
@@ -185,10 +188,12 @@ impl Rocket {
         let d = self.aero.reference_length_m;
         // α* = tan⁻¹(w/u), β = sin⁻¹(v/V) (Cochran 1980 App. A).
         let sin_beta = (v_air.y / v).clamp(-1.0, 1.0);
-        let alpha = v_air.z.atan2(v_air.x);
+        // sin α* = w / √(u² + w²) for α* = tan⁻¹(w/u).
+        let uw = v_air.x.hypot(v_air.z);
+        let sin_alpha = if uw > 0.0 { v_air.z / uw } else { 0.0 };
         let fx = -qs * c.axial;
         let fy = -qs * c.normal_slope * sin_beta;
-        let fz = -qs * c.normal_slope * alpha.sin();
+        let fz = -qs * c.normal_slope * sin_alpha;
         // Normal force acts at the centre of pressure ℓ_cp aft of C: moment (0, ℓ_cp F_z, −ℓ_cp F_y).
         let lcp = c.cp_from_nose - ms.cg_from_nose;
         let k = qs * d * d / (2.0 * v);

@@ -50,6 +50,35 @@ impl Table1 {
         &self.y
     }
 
+    /// Interval index and weight for `x` (constant extrapolation: weight clamped to [0, 1]).
+    /// Tables that share breakpoints locate once and evaluate many columns with [`Table1::at`].
+    #[inline]
+    pub fn locate(&self, x: f64) -> (usize, f64) {
+        let n = self.x.len();
+        if n == 1 || x <= self.x[0] {
+            return (0, 0.0);
+        }
+        if x >= self.x[n - 1] {
+            return (n - 2, 1.0);
+        }
+        let i = self.x.partition_point(|&xi| xi <= x) - 1;
+        (i, (x - self.x[i]) / (self.x[i + 1] - self.x[i]))
+    }
+
+    /// Value at a location from [`Table1::locate`] of a table with the same breakpoints.
+    #[inline]
+    pub fn at(&self, (i, w): (usize, f64)) -> f64 {
+        if self.y.len() == 1 {
+            return self.y[0];
+        }
+        self.y[i] + w * (self.y[i + 1] - self.y[i])
+    }
+
+    /// Same breakpoints as `other`.
+    pub fn same_grid(&self, other: &Table1) -> bool {
+        self.x == other.x
+    }
+
     /// Linear interpolation, constant extrapolation.
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {

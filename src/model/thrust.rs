@@ -82,6 +82,28 @@ impl ThrustCurve {
         ((self.cumulative[i] + partial) / self.total_impulse).clamp(0.0, 1.0)
     }
 
+    /// Thrust and burnt fraction together (one table search).
+    #[inline]
+    pub fn force_and_fraction(&self, t: f64) -> (f64, f64) {
+        let ts = self.table.xs();
+        let fs = self.table.ys();
+        let n = ts.len();
+        if t < ts[0] {
+            return (0.0, 0.0);
+        }
+        if t >= ts[n - 1] {
+            return (if t == ts[n - 1] { fs[n - 1] } else { 0.0 }, 1.0);
+        }
+        let i = ts.partition_point(|&x| x <= t) - 1;
+        let dt = t - ts[i];
+        let slope = (fs[i + 1] - fs[i]) / (ts[i + 1] - ts[i]);
+        let partial = fs[i] * dt + 0.5 * slope * dt * dt;
+        (
+            fs[i] + slope * dt,
+            ((self.cumulative[i] + partial) / self.total_impulse).clamp(0.0, 1.0),
+        )
+    }
+
     /// Time derivative of the burnt fraction, 1/s.
     #[inline]
     pub fn burn_rate(&self, t: f64) -> f64 {
@@ -162,6 +184,17 @@ mod tests {
         assert_eq!(c.burnt_fraction(3.0), 1.0);
         assert_eq!(c.burnout_time(), 2.0);
         assert_eq!(c.force(2.5), 0.0);
+    }
+
+    #[test]
+    fn combined_lookup_matches_separate() {
+        let c = ThrustCurve::new("t", vec![0.0, 0.3, 1.0, 2.0], vec![0.0, 5.0, 2.0, 0.0]).unwrap();
+        for k in 0..=250 {
+            let t = -0.1 + 0.01 * k as f64;
+            let (f, b) = c.force_and_fraction(t);
+            assert!((f - c.force(t)).abs() < 1e-12, "t={t}");
+            assert!((b - c.burnt_fraction(t)).abs() < 1e-12, "t={t}");
+        }
     }
 
     #[test]

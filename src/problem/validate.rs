@@ -296,42 +296,42 @@ fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket
         .map_err(|m| ProblemError::field("rocket.thrust.force_n", m))?;
 
     let a = r.aero;
-    let aero = Aero {
-        reference_area_m2: check(
+    let aero = Aero::new(
+        check(
             "rocket.aero.reference_area_m2",
             a.reference_area_m2,
             positive(),
         )?,
-        reference_length_m: check(
+        check(
             "rocket.aero.reference_length_m",
             a.reference_length_m,
             positive(),
         )?,
-        axial: mach_table(
+        mach_table(
             "rocket.aero.axial_mach",
             a.axial_mach,
             "rocket.aero.axial_force_coeff",
             a.axial_force_coeff,
         )?,
-        normal_slope: mach_table(
+        mach_table(
             "rocket.aero.mach",
             a.mach.clone(),
             "rocket.aero.normal_force_slope_per_rad",
             a.normal_force_slope_per_rad,
         )?,
-        pitch_damping: mach_table(
+        mach_table(
             "rocket.aero.mach",
             a.mach.clone(),
             "rocket.aero.pitch_damping_cmq",
             a.pitch_damping_cmq,
         )?,
-        cp_from_nose: mach_table(
+        mach_table(
             "rocket.aero.mach",
             a.mach,
             "rocket.aero.cp_from_nose_m",
             a.cp_from_nose_m,
         )?,
-        roll_damping: Table1::new(
+        Table1::new(
             "rocket.aero.roll_damping_clp",
             vec![0.0],
             vec![check(
@@ -341,8 +341,9 @@ fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket
             )?],
         )
         .map_err(|m| ProblemError::field("rocket.aero.roll_damping_clp", m))?,
-    };
-    for (i, v) in aero.cp_from_nose.ys().iter().enumerate() {
+    )
+    .map_err(|m| ProblemError::field("rocket.aero.mach", m))?;
+    for (i, v) in aero.cp_table().ys().iter().enumerate() {
         check(
             &format!("rocket.aero.cp_from_nose_m[{i}]"),
             *v,
@@ -715,41 +716,42 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             open_hi: false,
         },
     )?;
-    let end =
-        match p.end.condition.as_str() {
-            "time" => {
-                let t = p.end.time_s.ok_or_else(|| {
-                    ProblemError::field("end.time_s", "missing (end.condition = \"time\")".into())
-                })?;
-                EndCondition::Time {
-                    t_s: check(
-                        "end.time_s",
-                        t,
-                        Range {
-                            lo: 0.0,
-                            hi: max_time,
-                            open_lo: true,
-                            open_hi: false,
-                        },
-                    )?,
-                }
+    let end = match p.end.condition.as_str() {
+        "time" => {
+            let t = p.end.time_s.ok_or_else(|| {
+                ProblemError::field("end.time_s", "missing (end.condition = \"time\")".into())
+            })?;
+            EndCondition::Time {
+                t_s: check(
+                    "end.time_s",
+                    t,
+                    Range {
+                        lo: 0.0,
+                        hi: max_time,
+                        open_lo: true,
+                        open_hi: false,
+                    },
+                )?,
             }
-            "range" => {
-                let x = p.end.range_m.ok_or_else(|| {
-                    ProblemError::field("end.range_m", "missing (end.condition = \"range\")".into())
-                })?;
-                EndCondition::Range {
-                    x_m: check("end.range_m", x, positive())?,
-                }
+        }
+        "range" => {
+            let x = p.end.range_m.ok_or_else(|| {
+                ProblemError::field("end.range_m", "missing (end.condition = \"range\")".into())
+            })?;
+            EndCondition::Range {
+                x_m: check("end.range_m", x, positive())?,
             }
-            "impact" => EndCondition::Impact,
-            other => return Err(ProblemError::field(
+        }
+        "impact" => EndCondition::Impact,
+        other => {
+            return Err(ProblemError::field(
                 "end.condition",
                 format!(
                     "'{other}' is not an end condition (allowed: \"time\", \"range\", \"impact\")"
                 ),
-            )),
-        };
+            ))
+        }
+    };
 
     let ig = p.integrator;
     let tolerances = Tolerances {

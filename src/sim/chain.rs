@@ -83,12 +83,33 @@ pub struct RocketPose {
     pub omega: Vector3<f64>,
 }
 
+/// `parent · R(axis, angle)`, skipping the product for a zero angle (locked joints).
+#[inline]
+fn rotate(parent: &Matrix3<f64>, axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    if angle == 0.0 {
+        *parent
+    } else {
+        parent * axis_rotation(axis, angle)
+    }
+}
+
+/// Rotation by `angle` about a unit `axis` (fast paths for the coordinate axes every launcher
+/// in launchopt uses; Rodrigues' formula otherwise).
 #[inline]
 fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     if angle == 0.0 {
         return Matrix3::identity();
     }
-    *Rotation3::from_axis_angle(&Unit::new_unchecked(*axis), angle).matrix()
+    let (s, c) = angle.sin_cos();
+    if *axis == Vector3::x() {
+        Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+    } else if *axis == Vector3::y() {
+        Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    } else if *axis == Vector3::z() {
+        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+    } else {
+        *Rotation3::from_axis_angle(&Unit::new_unchecked(*axis), angle).matrix()
+    }
 }
 
 impl Kinematics {
@@ -142,7 +163,7 @@ impl Chain {
             let a_dot = p.omega.cross(&a);
             let child = match joint.kind {
                 JointKind::Revolute => Frame {
-                    rot: p.rot * axis_rotation(&joint.axis, joint.offset + q),
+                    rot: rotate(&p.rot, &joint.axis, joint.offset + q),
                     origin: c,
                     omega: p.omega + a * qd,
                     vel: v_c,
@@ -152,7 +173,7 @@ impl Chain {
                 JointKind::Screw { lead_rad_per_m: k } => {
                     let a_ddot = p.alpha_bias.cross(&a) + p.omega.cross(&a_dot);
                     Frame {
-                        rot: p.rot * axis_rotation(&joint.axis, joint.offset + k * q),
+                        rot: rotate(&p.rot, &joint.axis, joint.offset + k * q),
                         origin: c + a * q,
                         omega: p.omega + a * (k * qd),
                         vel: v_c + a_dot * q + a * qd,
@@ -288,7 +309,7 @@ impl ChainDynamics<'_> {
                 (lb.frame, lb.mass, lb.cm, lb.inertia, None, None)
             } else {
                 let th = if self.thrust_on {
-                    self.rocket.thrust_wrench(t, &ms)
+                    self.rocket.thrust_wrench(&ms)
                 } else {
                     crate::model::rocket::Wrench::default()
                 };
@@ -416,6 +437,15 @@ fn cholesky_solve(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coordinate_axis_rotations_match_rodrigues() {
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let fast = axis_rotation(&axis, 0.7);
+            let general = *Rotation3::from_axis_angle(&Unit::new_normalize(axis), 0.7).matrix();
+            assert!((fast - general).norm() < 1e-15);
+        }
+    }
 
     #[test]
     fn cholesky_solves_spd() {

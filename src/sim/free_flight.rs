@@ -99,7 +99,7 @@ impl FreeFlight<'_> {
         let ms = self.rocket.mass_state(t);
         let v_air_body = rb.transpose() * (v - self.env.wind_mps);
         let air = self.env.air_at(&r);
-        let thrust = self.rocket.thrust_wrench(t, &ms);
+        let thrust = self.rocket.thrust_wrench(&ms);
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let force_body = thrust.force + aero.force;
         let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);

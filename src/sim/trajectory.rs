@@ -230,7 +230,17 @@ impl Simulator {
                 // Fixed point on k: the EOG speed depends weakly on k through the roll inertia
                 // coupled to travel (m + k² I_x effective mass), so k = 2π f / V_EOG(k) converges
                 // in a few iterations. Flown with the nominal rocket on the rigid launcher.
-                let reference = system.nominal().rigid();
+                let mut reference = system.nominal().rigid();
+                // The rail is hardware: resolve it with tight tolerances, independent of the
+                // user's integrator settings.
+                reference.integrator = crate::model::system::IntegratorSettings {
+                    method: crate::sim::integrator::Method::DormandPrince,
+                    tolerances: crate::sim::integrator::Tolerances {
+                        rtol: 1e-12,
+                        atol: 1e-12,
+                        ..crate::sim::integrator::Tolerances::default()
+                    },
+                };
                 let mut lead = 0.0;
                 let mut converged = false;
                 for _ in 0..50 {
@@ -244,7 +254,7 @@ impl Simulator {
                     let eog = probe.fly_contact(false)?.eog;
                     let v = eog.pose.velocity.norm();
                     let new_lead = 2.0 * PI * spin_hz / v;
-                    let done = (new_lead - lead).abs() <= 1e-13 * new_lead.abs().max(1e-300);
+                    let done = (new_lead - lead).abs() <= 1e-12 * new_lead.abs().max(1e-300);
                     lead = new_lead;
                     if done {
                         converged = true;
