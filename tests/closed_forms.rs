@@ -1,0 +1,304 @@
+//! Closed-form checks of the simulator (DESIGN.md §4).
+
+mod common;
+
+use std::f64::consts::PI;
+
+use launchopt::model::environment::Gravity;
+use launchopt::model::launcher::LauncherModel;
+use launchopt::model::rocket::Imperfection;
+use launchopt::model::system::RailTwist;
+use launchopt::model::thrust::ThrustCurve;
+use launchopt::sim::free_flight::{self, FlightState, FreeFlight};
+use launchopt::sim::integrator::{integrate, Method, Tolerances};
+use launchopt::sim::trajectory::Simulator;
+use nalgebra::{Matrix3, Vector3};
+
+fn tight() -> Tolerances {
+    Tolerances {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Tolerances::default()
+    }
+}
+
+/// Fly a spinning vacuum rocket from rest attitude, recording (t, state).
+fn spin_up_flight(
+    rocket: &launchopt::model::rocket::Rocket,
+    p: f64,
+    t_end: f64,
+) -> Vec<(f64, FlightState)> {
+    let env = common::vacuum();
+    let ff = FreeFlight { rocket, env: &env };
+    let y0 = free_flight::pack(
+        &Vector3::zeros(),
+        &Vector3::new(1.0, 0.0, 0.0),
+        &Matrix3::identity(),
+        &Vector3::new(p, 0.0, 0.0),
+    );
+    let mut out = Vec::new();
+    integrate(
+        &ff,
+        Method::DormandPrince,
+        &tight(),
+        0.0,
+        y0,
+        t_end,
+        &[],
+        &mut |t, y| out.push((t, *y)),
+    )
+    .expect("vacuum flight integrates");
+    out
+}
+
+/// Cochran 1980 App. D, eqs. D-3 and D-6: with constant spin p and a constant body-fixed torque
+/// M = (0, M_y, M_z), the body rates obey q̇ = M_y/I_T + ν r, ṙ = M_z/I_T − ν q with
+/// ν = (I_T − I_x) p / I_T, so q + i r = (m / iν)(1 − e^{−iνt}), m = (M_y + i M_z)/I_T.
+/// Data: Cochran 1980 Table 1 rocket (I_x 0.2712, I_T 94.313, F_T 46,720 N), 40 rad/s spin,
+/// α_y = 0.001 applied 1.947 m aft of C.
+#[test]
+fn body_rates_match_euler_closed_form_d6() {
+    let (ix, it, f, arm, alpha) = (0.2712, 94.313, 46_720.0, 1.947, 0.001);
+    let rocket = common::vacuum_rocket(
+        113.5,
+        ix,
+        it,
+        f,
+        10.0,
+        arm,
+        Imperfection {
+            alpha_y: alpha,
+            ..Default::default()
+        },
+    );
+    let p = 40.0;
+    let nu = (it - ix) * p / it;
+    // Moment of a unit-direction thrust F (1, 0, −α)/√(1+α²) at (−ℓ, 0, 0): (0, −ℓαF/√(1+α²), 0).
+    let my = -arm * alpha * f / (1.0 + alpha * alpha).sqrt();
+    let m = (my / it, 0.0);
+    let amp = (m.0.hypot(m.1)) / nu;
+    let traj = spin_up_flight(&rocket, p, 1.0);
+    let mut worst: f64 = 0.0;
+    for (t, y) in &traj {
+        let w = free_flight::view(y).omega_body;
+        // (m / iν)(1 − e^{−iνt}) with m real: = (m/ν)(−i)(1 − cos νt + i sin νt)
+        let (c, s) = ((nu * t).cos(), (nu * t).sin());
+        let q = m.0 / nu * s;
+        let r = -m.0 / nu * (1.0 - c);
+        worst = worst.max(((w.y - q).hypot(w.z - r)) / amp);
+        assert!(
+            (w.x - p).abs() < 1e-12,
+            "spin must stay constant with no roll torque"
+        );
+    }
+    assert!(
+        worst < 1e-7,
+        "body rates deviate from eq. D-6 by {worst:e} of the amplitude"
+    );
+}
+
+/// Cochran 1980 App. D, eq. D-9: the non-rolling transverse rate settles about the "secular"
+/// rate α ℓ_c F_T / (n I_T) within the first revolutions. §2.4 quotes ≈ 0.024 rad/s for the
+/// Table 1 rocket with α_y = 0.001 (the rate that nulls ψ_w). Checked within 2% (issue 2) on the
+/// mean over whole revolutions, where the closed form's neglected precession λt is ≤ 1.4%.
+#[test]
+fn secular_rate_d9_and_cochran_section_2_4() {
+    let (ix, it, f, arm, alpha) = (0.2712, 94.313, 46_720.0, 1.947, 0.001);
+    let rocket = common::vacuum_rocket(
+        113.5,
+        ix,
+        it,
+        f,
+        10.0,
+        arm,
+        Imperfection {
+            alpha_y: alpha,
+            ..Default::default()
+        },
+    );
+    let p = 40.0;
+    let n = (it - ix) * p / it;
+    let secular = alpha * arm * f / (n * it);
+    assert!(
+        (secular - 0.024).abs() < 0.001,
+        "closed form vs §2.4: {secular}"
+    );
+    let revs = 4.0;
+    let t_end = revs * 2.0 * PI / p;
+    let traj = spin_up_flight(&rocket, p, t_end);
+    // Trapezoidal mean of the non-rolling rates (state components 12, 13).
+    let (mut sy, mut sz) = (0.0, 0.0);
+    for w in traj.windows(2) {
+        let dt = w[1].0 - w[0].0;
+        sy += 0.5 * dt * (w[0].1[12] + w[1].1[12]);
+        sz += 0.5 * dt * (w[0].1[13] + w[1].1[13]);
+    }
+    let (my, mz) = (sy / t_end, sz / t_end);
+    let mag = my.hypot(mz);
+    assert!(
+        (mag / secular - 1.0).abs() < 0.02,
+        "mean non-rolling rate {mag} vs secular {secular}"
+    );
+    // Direction: α_y > 0 gives a negative yaw rate, ψ̇_s = −α_y ℓ_c F_T/(n I_T) (eq. D-9b).
+    assert!(
+        mz < 0.0 && mz.abs() > 10.0 * my.abs(),
+        "direction ({my}, {mz})"
+    );
+}
+
+/// Christensen & Richardson 1977 §IV (reconstructed in DESIGN.md §4) and the "Rocket Only" rows
+/// of Tables C-12…C-15 (8.5-in rocket, α = 3.43 mil, T = 34,000 lb, d = 7 ft, I_T = 180 slug·ft²,
+/// I_x = 1.0 slug·ft², 0.039 s in the tube): total angular dispersion 2Φ and rate dispersion 2Φ̇.
+#[test]
+fn in_tube_free_flight_matches_christensen_richardson() {
+    let slugft2 = 1.355_82;
+    let lb = 4.448_22;
+    let ft = 0.3048;
+    let (t_force, d, it, ix) = (34_000.0 * lb, 7.0 * ft, 180.0 * slugft2, 1.0 * slugft2);
+    let alpha = 3.43e-3;
+    let t_tube = 0.039;
+    // (spin rps, published 2Φ mil, 2Φ̇ mil/s): Tables C-12 (0), C-13 (3), C-14 (6), C-15 (9).
+    let published = [
+        (0.0, 6.88, 354.2),
+        (3.0, 6.8, 346.3),
+        (6.0, 6.48, 323.4),
+        (9.0, 6.00, 287.0),
+    ];
+    for (rps, phi_pub, rate_pub) in published {
+        let p = 2.0 * PI * rps;
+        let rocket = common::vacuum_rocket(
+            450.0 / 32.174 * 14.5939,
+            ix,
+            it,
+            t_force,
+            1.0,
+            d,
+            Imperfection {
+                alpha_y: alpha,
+                ..Default::default()
+            },
+        );
+        let traj = spin_up_flight(&rocket, p, t_tube);
+        let (_, y) = traj.last().expect("samples");
+        let v = free_flight::view(y);
+        let axis = v.rot * Vector3::x();
+        let phi2 = 2.0 * axis.x.clamp(-1.0, 1.0).acos() * 1e3;
+        let rate2 = 2.0 * v.omega_body.y.hypot(v.omega_body.z) * 1e3;
+        // Closed form of §IV.
+        let k = alpha * t_force * d / it;
+        let (cf_phi2, cf_rate2) = if rps == 0.0 {
+            (k * t_tube * t_tube * 1e3, 2.0 * k * t_tube * 1e3)
+        } else {
+            let pt = p * t_tube;
+            (
+                2.0 * k / (p * p)
+                    * ((pt.sin() - pt).powi(2) + (pt.cos() - 1.0).powi(2)).sqrt()
+                    * 1e3,
+                2.0 * k / p * (2.0 * (1.0 - pt.cos())).sqrt() * 1e3,
+            )
+        };
+        // The closed form takes n ≈ p (I_x ≪ I_T: 0.6% here), so 1% is the honest tolerance.
+        assert!(
+            (phi2 / cf_phi2 - 1.0).abs() < 0.01,
+            "{rps} rps: 2Φ {phi2} vs closed form {cf_phi2}"
+        );
+        assert!(
+            (rate2 / cf_rate2 - 1.0).abs() < 0.01,
+            "{rps} rps: 2Φ̇ {rate2} vs closed form {cf_rate2}"
+        );
+        // Published table values are printed to 2–4 digits: 1.5% covers their rounding.
+        assert!(
+            (phi2 / phi_pub - 1.0).abs() < 0.015,
+            "{rps} rps: 2Φ {phi2} vs table {phi_pub}"
+        );
+        assert!(
+            (rate2 / rate_pub - 1.0).abs() < 0.015,
+            "{rps} rps: 2Φ̇ {rate2} vs table {rate_pub}"
+        );
+    }
+}
+
+/// Cochran 1980 App. E, eq. E-8: during detent the one-axis launcher obeys the linear
+/// constant-coefficient equation J ψ̈ + K ψ = A t for a linear thrust ramp (rocket held at
+/// x_c, J = I_L + I_T + m x_c², eq. B-4; no damping), so ψ = (A/K)(t − sin(ωt)/ω), ω² = K/J.
+/// Checked on the full simulator (detent phase of the Cochran system, one free axis).
+#[test]
+fn detent_phase_launcher_matches_e8() {
+    for axis in ["yaw", "pitch"] {
+        let mut sys = common::load(common::NONTIPOFF).system;
+        let (f1, t1) = (80_000.0, 0.1);
+        sys.rocket.thrust =
+            ThrustCurve::new("t", vec![0.0, t1, 0.3], vec![0.0, f1, f1]).expect("valid");
+        sys.rocket.mass_kg = common::constant(sys.rocket.mass_kg.ignition);
+        sys.rocket.inertia_axial_kgm2 = common::constant(sys.rocket.inertia_axial_kgm2.ignition);
+        sys.rocket.inertia_transverse_kgm2 =
+            common::constant(sys.rocket.inertia_transverse_kgm2.ignition);
+        let alpha = 0.01;
+        sys.rocket.imperfection = if axis == "yaw" {
+            Imperfection {
+                alpha_z: alpha,
+                ..Default::default()
+            }
+        } else {
+            Imperfection {
+                alpha_y: alpha,
+                ..Default::default()
+            }
+        };
+        sys.env.gravity = Gravity::None;
+        sys.rail.twist = RailTwist::Straight;
+        sys.rail.roll_at_eog_rad = 0.0;
+        sys.detent_force_n = 0.6 * f1; // release at 0.06 s
+        let LauncherModel::Pivot(ref mut l) = sys.launcher;
+        l.pitch.free = axis == "pitch";
+        l.yaw.free = axis == "yaw";
+        l.pitch.damping_ratio = 0.0;
+        l.yaw.damping_ratio = 0.0;
+        l.pitch.frequency_hz = 20.0;
+        l.yaw.frequency_hz = 20.0;
+        let i_l = if axis == "yaw" {
+            l.yaw.inertia_kgm2
+        } else {
+            l.pitch.inertia_kgm2
+        };
+        sys.integrator.tolerances = tight();
+        let (m, it) = (
+            sys.rocket.mass_kg.ignition,
+            sys.rocket.inertia_transverse_kgm2.ignition,
+        );
+        let x_c = -sys.pivot_to_cg_m;
+        let x_t = x_c - (sys.rocket.thrust_point_from_nose_m - sys.rocket.cg_from_nose_m.ignition);
+        let j = i_l + it + m * x_c * x_c;
+        let k = i_l * (2.0 * PI * 20.0_f64).powi(2);
+        let norm = (1.0 + alpha * alpha).sqrt();
+        // Moment about O of F(1, α_z, −α_y)/|d| applied at (x_T, 0, 0): z: x_T F α_z/|d|;
+        // y: −x_T·(−α_y F/|d|) = x_T α_y F/|d|.
+        let a = x_t * alpha * f1 / (t1 * norm);
+        let omega = (k / j).sqrt();
+        let tr = Simulator::new(sys).expect("sim").run(true).expect("flies");
+        let key = format!("launcher_{axis}_rad");
+        let rate_key = format!("launcher_{axis}_rate_radps");
+        let t_rel = tr.summary.detent_release_s;
+        assert!((t_rel - 0.06).abs() < 1e-15);
+        let peak = (a / k * (t_rel + 1.0 / omega)).abs();
+        let mut n = 0;
+        for s in tr.samples.iter().filter(|s| s.t_s <= t_rel) {
+            let psi = a / k * (s.t_s - (omega * s.t_s).sin() / omega);
+            let rate = a / k * (1.0 - (omega * s.t_s).cos());
+            let got = s.launcher[&key];
+            let got_rate = s.launcher[&rate_key];
+            assert!(
+                (got - psi).abs() <= 1e-6 * peak,
+                "{axis} t={}: {got} vs {psi}",
+                s.t_s
+            );
+            assert!(
+                (got_rate - rate).abs() <= 1e-6 * (a / k).abs() * 2.0,
+                "{axis} rate t={}: {got_rate} vs {rate}",
+                s.t_s
+            );
+            n += 1;
+        }
+        assert!(n > 5, "too few detent samples ({n})");
+    }
+}

@@ -1,0 +1,65 @@
+//! Shared builders for the capability tests.
+#![allow(dead_code)]
+
+use std::path::Path;
+
+use launchopt::model::aero::Aero;
+use launchopt::model::atmosphere::Atmosphere;
+use launchopt::model::environment::{Environment, Gravity};
+use launchopt::model::rocket::{Burn, Imperfection, Rocket};
+use launchopt::model::thrust::ThrustCurve;
+use launchopt::problem::Problem;
+use nalgebra::Vector3;
+
+pub const NONTIPOFF: &str = "problems/cochran1980_nontipoff.toml";
+pub const TIPOFF: &str = "problems/cochran1980_tipoff.toml";
+
+pub fn load(path: &str) -> Problem {
+    Problem::load(Path::new(path)).expect("bundled problem is valid")
+}
+
+pub fn constant(v: f64) -> Burn {
+    Burn {
+        ignition: v,
+        burnout: v,
+    }
+}
+
+/// A rigid rocket with constant mass properties and constant thrust `f_n` from t = 0 to
+/// `t_burn`, no aerodynamics; the thrust acts `arm_m` aft of the CG (CG 1 m from the nose).
+pub fn vacuum_rocket(
+    mass: f64,
+    ix: f64,
+    it: f64,
+    f_n: f64,
+    t_burn: f64,
+    arm_m: f64,
+    imperfection: Imperfection,
+) -> Rocket {
+    Rocket {
+        mass_kg: constant(mass),
+        inertia_axial_kgm2: constant(ix),
+        inertia_transverse_kgm2: constant(it),
+        cg_from_nose_m: constant(1.0),
+        thrust_point_from_nose_m: 1.0 + arm_m,
+        nozzle_exit_from_nose_m: 1.0 + arm_m,
+        length_m: 2.0 + arm_m,
+        thrust: ThrustCurve::new("thrust", vec![0.0, t_burn], vec![f_n, f_n])
+            .expect("valid thrust"),
+        aero: Aero::none(),
+        imperfection,
+        jet_damping: false,
+    }
+}
+
+pub fn vacuum() -> Environment {
+    Environment {
+        atmosphere: Atmosphere::Constant {
+            density_kgm3: 1.225,
+            temperature_k: 288.15,
+        },
+        wind_mps: Vector3::zeros(),
+        gravity: Gravity::None,
+        pivot_height_m: 0.0,
+    }
+}

@@ -1,0 +1,309 @@
+//! Invariants of the simulator: energy, rigid launcher, zero imperfection, convergence with the
+//! tolerance, event location.
+
+mod common;
+
+use launchopt::model::environment::Gravity;
+use launchopt::model::launcher::LauncherModel;
+use launchopt::model::rocket::Imperfection;
+use launchopt::sim::chain::{ChainDynamics, ChainState, MAX_JOINTS};
+use launchopt::sim::free_flight::{self, FreeFlight};
+use launchopt::sim::integrator::{integrate, Method, Tolerances};
+use launchopt::sim::trajectory::Simulator;
+use nalgebra::{Matrix3, Vector3};
+
+fn tight() -> Tolerances {
+    Tolerances {
+        rtol: 1e-12,
+        atol: 1e-14,
+        ..Tolerances::default()
+    }
+}
+
+/// Launcher (two free axes, no damping) + rocket sliding and spinning on the helical rail and
+/// rotating about the aft support (all five joints free), no thrust, uniform gravity: the
+/// total energy (kinetic + springs + gravity) is conserved. This exercises every Coriolis,
+/// gyroscopic and screw-coupling term of the chain equations.
+#[test]
+fn chain_conserves_energy_without_damping_or_thrust() {
+    let mut sys = common::load(common::TIPOFF).system;
+    let LauncherModel::Pivot(ref mut l) = sys.launcher;
+    l.pitch.damping_ratio = 0.0;
+    l.yaw.damping_ratio = 0.0;
+    l.pitch.frequency_hz = 12.0;
+    l.yaw.frequency_hz = 7.0;
+    // Constant mass properties (no burn) and a dynamically unbalanced rocket.
+    let r = &mut sys.rocket;
+    r.mass_kg = common::constant(r.mass_kg.ignition);
+    r.inertia_axial_kgm2 = common::constant(r.inertia_axial_kgm2.ignition);
+    r.inertia_transverse_kgm2 = common::constant(r.inertia_transverse_kgm2.ignition);
+    r.imperfection = Imperfection {
+        mu2: 0.003,
+        mu3: -0.002,
+        ..Default::default()
+    };
+    sys.launch.elevation_rad = 0.3;
+    sys.launch.azimuth_rad = 0.2;
+    let g = 9.80665;
+    sys.env.gravity = Gravity::Flat { g };
+    let sim = Simulator::new(sys.clone()).expect("sim");
+    let chain = sim.chain();
+    assert_eq!(chain.n_joints(), 5);
+    let mut free = [false; MAX_JOINTS];
+    free[..5].fill(true);
+    let dyn_ = ChainDynamics {
+        chain: &chain,
+        free,
+        rocket: &sys.rocket,
+        env: &sys.env,
+        thrust_on: false,
+    };
+    let mut y = ChainState::zeros();
+    let q0 = [0.01, -0.02, 0.3, 0.004, -0.003];
+    let u0 = [0.5, -0.8, 25.0, 0.7, -0.4];
+    for j in 0..5 {
+        y[j] = q0[j];
+        y[MAX_JOINTS + j] = u0[j];
+    }
+    let gv = Vector3::new(0.0, 0.0, g);
+    let e0 = chain.energy(&y, &sys.rocket, 0.0, &gv);
+    let mut worst: f64 = 0.0;
+    let mut obs = |t: f64, y: &ChainState| {
+        let e = chain.energy(y, &sys.rocket, t, &gv);
+        worst = worst.max((e - e0).abs() / e0.abs());
+    };
+    integrate(
+        &dyn_,
+        Method::DormandPrince,
+        &tight(),
+        0.0,
+        y,
+        0.2,
+        &[],
+        &mut obs,
+    )
+    .expect("integrates");
+    assert!(worst < 1e-8, "relative energy drift {worst:e}");
+}
+
+/// The same chain with a damper dissipates: energy must fall (guards against a test that passes
+/// because the energy function ignores the motion).
+#[test]
+fn chain_damping_dissipates_energy() {
+    let mut sys = common::load(common::NONTIPOFF).system;
+    let r = &mut sys.rocket;
+    r.mass_kg = common::constant(r.mass_kg.ignition);
+    r.inertia_axial_kgm2 = common::constant(r.inertia_axial_kgm2.ignition);
+    r.inertia_transverse_kgm2 = common::constant(r.inertia_transverse_kgm2.ignition);
+    sys.env.gravity = Gravity::None;
+    let sim = Simulator::new(sys.clone()).expect("sim");
+    let chain = sim.chain();
+    let mut free = [false; MAX_JOINTS];
+    free[..3].fill(true);
+    let dyn_ = ChainDynamics {
+        chain: &chain,
+        free,
+        rocket: &sys.rocket,
+        env: &sys.env,
+        thrust_on: false,
+    };
+    let mut y = ChainState::zeros();
+    y[0] = 0.01;
+    y[MAX_JOINTS + 1] = 0.5;
+    y[MAX_JOINTS + 2] = 10.0;
+    let gv = Vector3::zeros();
+    let e0 = chain.energy(&y, &sys.rocket, 0.0, &gv);
+    let out = integrate(
+        &dyn_,
+        Method::DormandPrince,
+        &tight(),
+        0.0,
+        y,
+        0.1,
+        &[],
+        &mut |_, _| {},
+    )
+    .expect("integrates");
+    let e1 = chain.energy(&out.y, &sys.rocket, 0.1, &gv);
+    assert!(e1 < 0.999 * e0, "damped energy {e1} vs {e0}");
+}
+
+/// Free flight with no thrust and no aerodynamics in uniform gravity conserves
+/// ½ m v² + ½ ωᵀJω − m g·r, also for a dynamically unbalanced (non-diagonal J) rocket.
+#[test]
+fn free_flight_conserves_energy() {
+    let rocket = common::vacuum_rocket(
+        50.0,
+        0.4,
+        20.0,
+        0.0_f64.max(1.0),
+        1e-3,
+        1.0,
+        Imperfection {
+            mu2: 0.01,
+            mu3: 0.02,
+            ..Default::default()
+        },
+    );
+    let mut env = common::vacuum();
+    env.gravity = Gravity::Flat { g: 9.80665 };
+    let ff = FreeFlight {
+        rocket: &rocket,
+        env: &env,
+    };
+    let y0 = free_flight::pack(
+        &Vector3::new(0.0, 0.0, -100.0),
+        &Vector3::new(300.0, 10.0, -50.0),
+        &Matrix3::identity(),
+        &Vector3::new(80.0, 0.3, -0.2),
+    );
+    let energy = |t: f64, y: &free_flight::FlightState| {
+        let v = free_flight::view(y);
+        let ms = rocket.mass_state(t);
+        0.5 * ms.mass * v.v.norm_squared() + 0.5 * v.omega_body.dot(&(ms.inertia * v.omega_body))
+            - ms.mass * 9.80665 * v.r.z
+    };
+    // Start after the 1 ms burn: thrust zero, mass constant.
+    let t0 = 0.01;
+    let e0 = energy(t0, &y0);
+    let mut worst: f64 = 0.0;
+    integrate(
+        &ff,
+        Method::DormandPrince,
+        &tight(),
+        t0,
+        y0,
+        3.0,
+        &[],
+        &mut |t, y| {
+            worst = worst.max((energy(t, y) - e0).abs() / e0.abs());
+        },
+    )
+    .expect("integrates");
+    assert!(worst < 1e-8, "relative energy drift {worst:e}");
+}
+
+/// Rigid launcher ⇒ the launcher angles and rates are identically zero in every phase.
+#[test]
+fn rigid_launcher_never_moves() {
+    for path in [common::NONTIPOFF, common::TIPOFF] {
+        let sim = Simulator::new(common::load(path).system)
+            .expect("sim")
+            .rigid();
+        let tr = sim.run(true).expect("flies");
+        let mut n = 0;
+        for s in &tr.samples {
+            for (k, v) in &s.launcher {
+                if k.starts_with("launcher_") {
+                    assert_eq!(*v, 0.0, "{path}: {k} = {v} at t = {}", s.t_s);
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 20, "no launcher samples were checked");
+        for v in tr
+            .summary
+            .eog
+            .launcher_rad
+            .values()
+            .chain(tr.summary.eog.launcher_rate_radps.values())
+        {
+            assert_eq!(*v, 0.0);
+        }
+    }
+}
+
+/// A compliant launcher does move (so the rigid test above is not vacuous).
+#[test]
+fn compliant_launcher_moves() {
+    let sim = Simulator::new(common::load(common::NONTIPOFF).system).expect("sim");
+    let tr = sim.run(false).expect("flies");
+    let moved: f64 = tr
+        .summary
+        .eog
+        .launcher_rate_radps
+        .values()
+        .map(|v| v.abs())
+        .sum();
+    assert!(moved > 1e-3, "launcher rates at EOG {moved}");
+}
+
+/// Zero imperfection ⇒ the perturbed trajectory is the nominal one, bit for bit, and the
+/// deviation is exactly zero.
+#[test]
+fn zero_imperfection_is_nominal_bit_for_bit() {
+    let base = Simulator::new(common::load(common::NONTIPOFF).system).expect("sim");
+    let mut perfect = base.system().clone();
+    perfect.rocket.imperfection = Imperfection::default();
+    let a = base.with_system(perfect).run(true).expect("flies");
+    let b = base.nominal().run(true).expect("flies");
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    // And the imperfect rocket really is different.
+    let c = base.run(false).expect("flies");
+    assert!((c.summary.end.y_m - b.summary.end.y_m).abs() > 1.0);
+}
+
+/// Halving the integrator tolerance changes the state at 2.9 s by < 1e-6 relative.
+#[test]
+fn converges_when_tolerance_is_halved() {
+    let sys = common::load(common::NONTIPOFF).system;
+    let base = Simulator::new(sys.clone()).expect("sim");
+    let mut half = sys.clone();
+    half.integrator.tolerances.rtol *= 0.5;
+    half.integrator.tolerances.atol *= 0.5;
+    let a = base.run(false).expect("flies").summary.end;
+    let b = base
+        .with_system(half)
+        .run(false)
+        .expect("flies")
+        .summary
+        .end;
+    let r = |e: &launchopt::sim::trajectory::PointSummary| Vector3::new(e.x_m, e.y_m, e.z_m);
+    let v =
+        |e: &launchopt::sim::trajectory::PointSummary| Vector3::new(e.vx_mps, e.vy_mps, e.vz_mps);
+    let dr = (r(&a) - r(&b)).norm() / r(&a).norm();
+    let dv = (v(&a) - v(&b)).norm() / v(&a).norm();
+    assert!(
+        dr < 1e-6 && dv < 1e-6,
+        "position change {dr:e}, velocity change {dv:e}"
+    );
+    // The flight-path angles (the deviation measures) converge too.
+    assert!((a.psi_w_rad - b.psi_w_rad).abs() < 1e-6 * a.psi_w_rad.abs().max(1e-3));
+}
+
+/// Phase changes are located as events: EOG time agrees with a tight-tolerance run to 1e-9 s,
+/// the detent releases at the analytic crossing of the thrust table, and burnout is at the
+/// table's last nonzero segment end.
+#[test]
+fn events_are_located_to_a_nanosecond() {
+    let sys = common::load(common::NONTIPOFF).system;
+    let base = Simulator::new(sys.clone()).expect("sim");
+    let mut fine = sys.clone();
+    fine.integrator.tolerances = tight();
+    let a = base.run(false).expect("flies").summary;
+    let b = base.with_system(fine).run(false).expect("flies").summary;
+    assert!(
+        (a.eog.t_s - b.eog.t_s).abs() < 1e-9,
+        "EOG {} vs {}",
+        a.eog.t_s,
+        b.eog.t_s
+    );
+    assert_eq!(a.eog.travel_m, sys.rail.guidance_length_m);
+    // Detent: thrust crosses 8170 N between (0.0647 s, 6674 N) and (0.0794 s, 67664 N).
+    let t_rel = 0.0647 + (8170.0 - 6674.0) / (67664.0 - 6674.0) * (0.0794 - 0.0647);
+    assert!((a.detent_release_s - t_rel).abs() < 1e-15);
+    assert_eq!(a.burnout.t_s, 1.1);
+    // Tip-off problem: the end of tip-off is at the full travel.
+    let t = Simulator::new(common::load(common::TIPOFF).system)
+        .expect("sim")
+        .run(false)
+        .expect("flies")
+        .summary;
+    let ts = t.tipoff_start_s.expect("tip-off phase");
+    assert!(ts < t.eog.t_s);
+    let sys_t = common::load(common::TIPOFF).system;
+    assert!((t.eog.travel_m - sys_t.rail.total_travel_m()).abs() < 1e-12);
+}
