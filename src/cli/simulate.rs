@@ -3,9 +3,10 @@
 use std::path::Path;
 
 use super::{parse_sets, Failure};
+use crate::model::system::RailTwist;
 use crate::problem::ProblemDoc;
 use crate::report::{atomic, trajectory as out};
-use crate::sim::trajectory::{Simulator, Trajectory};
+use crate::sim::trajectory::{SimError, Simulator, Trajectory};
 
 pub fn run(
     problem: &Path,
@@ -20,7 +21,18 @@ pub fn run(
         doc.set(&k, v).map_err(|e| Failure::input(e.to_string()))?;
     }
     let p = doc.validate().map_err(|e| Failure::input(e.to_string()))?;
-    let sim = Simulator::new(p.system)?;
+    // With `spin_at_eog_hz` the rail twist is found by flying the rocket up the rail; say which
+    // key that was when it fails (a detent that never releases already names its own key).
+    let spin_hz = match p.system.rail.twist {
+        RailTwist::SpinAtEog { spin_hz } => Some(spin_hz),
+        _ => None,
+    };
+    let sim = Simulator::new(p.system).map_err(|e| match (spin_hz, &e) {
+        (Some(f), SimError::Stalled { .. } | SimError::Rail(_)) => Failure::input(format!(
+            "launcher.spin_at_eog_hz: cannot find a rail twist that gives {f} Hz at end of guidance: {e}"
+        )),
+        _ => Failure::from(e),
+    })?;
     let sim = match (rigid, nominal) {
         (true, true) => sim.with_system(sim.system().rigid().nominal()),
         (true, false) => sim.rigid(),

@@ -189,7 +189,7 @@ impl Rocket {
         // α* = tan⁻¹(w/u), β = sin⁻¹(v/V) (Cochran 1980 App. A).
         let sin_beta = (v_air.y / v).clamp(-1.0, 1.0);
         // sin α* = w / √(u² + w²) for α* = tan⁻¹(w/u).
-        let uw = v_air.x.hypot(v_air.z);
+        let uw = (v_air.x * v_air.x + v_air.z * v_air.z).sqrt();
         let sin_alpha = if uw > 0.0 { v_air.z / uw } else { 0.0 };
         let fx = -qs * c.axial;
         let fy = -qs * c.normal_slope * sin_beta;

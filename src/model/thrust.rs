@@ -12,6 +12,8 @@ pub struct ThrustCurve {
     table: Table1,
     /// Cumulative impulse at each breakpoint, N·s.
     cumulative: Vec<f64>,
+    /// Thrust slope on each interval, N/s (precomputed: the lookup is on the hot path).
+    slope: Vec<f64>,
     total_impulse: f64,
     burnout_time: f64,
 }
@@ -32,6 +34,9 @@ impl ThrustCurve {
             cumulative[i] = cumulative[i - 1] + 0.5 * (f[i] + f[i - 1]) * (t[i] - t[i - 1]);
         }
         let total_impulse = cumulative[t.len() - 1];
+        let slope = (1..t.len())
+            .map(|i| (f[i] - f[i - 1]) / (t[i] - t[i - 1]))
+            .collect();
         if total_impulse <= 0.0 {
             return Err(format!(
                 "{name}: total impulse is {total_impulse} N·s (need a positive thrust somewhere)"
@@ -47,6 +52,7 @@ impl ThrustCurve {
         Ok(Self {
             table,
             cumulative,
+            slope,
             total_impulse,
             burnout_time,
         })
@@ -96,7 +102,7 @@ impl ThrustCurve {
         }
         let i = ts.partition_point(|&x| x <= t) - 1;
         let dt = t - ts[i];
-        let slope = (fs[i + 1] - fs[i]) / (ts[i + 1] - ts[i]);
+        let slope = self.slope[i];
         let partial = fs[i] * dt + 0.5 * slope * dt * dt;
         (
             fs[i] + slope * dt,

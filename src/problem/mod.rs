@@ -43,9 +43,25 @@ impl ProblemDoc {
     }
 
     pub fn parse(text: &str, base_dir: &Path, source: &str) -> Result<ProblemDoc, ProblemError> {
-        let value: toml::Table = text.parse().map_err(|e: toml::de::Error| ProblemError {
-            field: String::new(),
-            message: format!("{source}: not valid TOML: {}", e.message()),
+        let value: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = match e.span() {
+                Some(span) => {
+                    let mut end = span.start.min(text.len());
+                    while !text.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    let before = &text[..end];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+                    format!(" at line {line}, column {column}")
+                }
+                None => String::new(),
+            };
+            let what = e.message().trim().replace('\n', "; ");
+            ProblemError {
+                field: String::new(),
+                message: format!("{source}: not valid TOML{at}: {what}"),
+            }
         })?;
         Ok(ProblemDoc {
             value,
@@ -85,10 +101,18 @@ impl ProblemDoc {
                 table.insert(leaf.to_string(), toml::Value::Float(x));
                 Ok(())
             }
-            Some(other) => Err(ProblemError::field(
-                key,
-                format!("is a {}, not a number", other.type_str()),
-            )),
+            Some(other) => {
+                let kind = other.type_str();
+                let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                    "an"
+                } else {
+                    "a"
+                };
+                Err(ProblemError::field(
+                    key,
+                    format!("is {article} {kind}, not a number"),
+                ))
+            }
         }
     }
 

@@ -11,8 +11,21 @@ pub fn deserialize(value: &toml::Table, source: &str) -> Result<RawProblem, Prob
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().to_string();
+        let mut field = if path == "." { String::new() } else { path };
+        // For a missing field serde reports the enclosing table; name the field itself.
+        if let Some(name) = msg
+            .strip_prefix("missing field `")
+            .and_then(|rest| rest.split_once('`'))
+            .map(|(name, _)| name)
+        {
+            field = if field.is_empty() {
+                name.to_string()
+            } else {
+                format!("{field}.{name}")
+            };
+        }
         ProblemError {
-            field: if path == "." { String::new() } else { path },
+            field,
             message: format!("{source}: {msg}"),
         }
     })

@@ -98,6 +98,17 @@ const fn any() -> Range {
     }
 }
 
+/// A number as written in messages: plain decimal for ordinary magnitudes, exponent notation
+/// for very small or very large ones (so 1e-14 is not printed with fourteen zeros).
+fn num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 impl fmt::Display for Range {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let l = if self.open_lo { '(' } else { '[' };
@@ -108,7 +119,7 @@ impl fmt::Display for Range {
             } else if v == f64::NEG_INFINITY {
                 "−∞".to_string()
             } else {
-                format!("{v}")
+                num(v)
             }
         };
         write!(f, "{l}{}, {}{h}", fmt_v(self.lo), fmt_v(self.hi))
@@ -124,9 +135,17 @@ fn check(field: &str, v: f64, r: Range) -> R<f64> {
     } else {
         Err(ProblemError::field(
             field,
-            format!("value {v} is outside the allowed range {r}"),
+            format!("value {} is outside the allowed range {r}", num(v)),
         ))
     }
+}
+
+/// [`check`] against a range that depends on another field, with a note saying which.
+fn check_rel(field: &str, v: f64, r: Range, note: &str) -> R<f64> {
+    check(field, v, r).map_err(|mut e| {
+        e.message = format!("{} ({note})", e.message);
+        e
+    })
 }
 
 fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
@@ -164,7 +183,7 @@ fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
 
 fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
     let m0 = check("rocket.mass_ignition_kg", r.mass_ignition_kg, positive())?;
-    let mb = check(
+    let mb = check_rel(
         "rocket.mass_burnout_kg",
         r.mass_burnout_kg,
         Range {
@@ -173,6 +192,7 @@ fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket
             open_lo: true,
             open_hi: false,
         },
+        "at most rocket.mass_ignition_kg",
     )?;
     let ix0 = check(
         "rocket.inertia_axial_ignition_kgm2",
@@ -195,29 +215,33 @@ fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket
         positive(),
     )?;
     // Principal moments of a rigid body obey I_x ≤ I_y + I_z = 2 I_T.
-    check(
+    check_rel(
         "rocket.inertia_axial_ignition_kgm2",
         ix0,
         closed(0.0, 2.0 * it0),
+        "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_ignition_kgm2",
     )?;
-    check(
+    check_rel(
         "rocket.inertia_axial_burnout_kgm2",
         ixb,
         closed(0.0, 2.0 * itb),
+        "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_burnout_kgm2",
     )?;
     let length = check("rocket.length_m", r.length_m, positive())?;
-    let cg0 = check(
+    let cg0 = check_rel(
         "rocket.cg_ignition_from_nose_m",
         r.cg_ignition_from_nose_m,
         closed(0.0, length),
+        "the CG must lie within rocket.length_m of the nose",
     )?;
-    let cgb = check(
+    let cgb = check_rel(
         "rocket.cg_burnout_from_nose_m",
         r.cg_burnout_from_nose_m,
         closed(0.0, length),
+        "the CG must lie within rocket.length_m of the nose",
     )?;
     let cg_aft = cg0.max(cgb);
-    let tp = check(
+    let tp = check_rel(
         "rocket.thrust_point_from_nose_m",
         r.thrust_point_from_nose_m,
         Range {
@@ -226,6 +250,7 @@ fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket
             open_lo: true,
             open_hi: false,
         },
+        "the thrust point must be aft of the CG",
     )?;
     let nozzle = match r.nozzle_exit_from_nose_m {
         Some(v) => check(
@@ -502,6 +527,9 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             if let Some((f, fk)) = freq {
                 check(&fk, f, non_negative())?;
             }
+            if let Some((z, zk)) = zeta {
+                check(&zk, z, closed(0.0, 10.0))?;
+            }
             (0.0, 0.0)
         };
         Ok(PivotAxis {
@@ -555,6 +583,34 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             "launcher.damping_ratio_yaw",
         )?,
     )?;
+    // A shared key overridden on both axes is unused, but it must still be a sensible number.
+    for (key, shared, pitch_key, yaw_key, range) in [
+        (
+            "launcher.inertia_kgm2",
+            l.inertia_kgm2,
+            l.inertia_pitch_kgm2,
+            l.inertia_yaw_kgm2,
+            positive(),
+        ),
+        (
+            "launcher.frequency_hz",
+            l.frequency_hz,
+            l.frequency_pitch_hz,
+            l.frequency_yaw_hz,
+            non_negative(),
+        ),
+        (
+            "launcher.damping_ratio",
+            l.damping_ratio,
+            l.damping_ratio_pitch,
+            l.damping_ratio_yaw,
+            closed(0.0, 10.0),
+        ),
+    ] {
+        if let (Some(v), Some(_), Some(_)) = (shared, pitch_key, yaw_key) {
+            check(key, v, range)?;
+        }
+    }
     let launcher = LauncherModel::Pivot(PivotLauncher {
         mass_kg: check("launcher.mass_kg", l.mass_kg, positive())?,
         inertia_roll_kgm2: check(
@@ -642,18 +698,31 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
     )?;
 
     let e = p.environment;
+    // Each atmosphere ignores the other's keys, but they must still be sensible numbers.
+    let density = check("environment.density_kgm3", e.density_kgm3, positive());
+    let temperature = check("environment.temperature_k", e.temperature_k, positive());
+    let site_altitude = check(
+        "environment.site_altitude_m",
+        e.site_altitude_m,
+        closed(-500.0, 80_000.0),
+    );
     let atmosphere = match e.atmosphere.as_str() {
-        "constant" => Atmosphere::Constant {
-            density_kgm3: check("environment.density_kgm3", e.density_kgm3, positive())?,
-            temperature_k: check("environment.temperature_k", e.temperature_k, positive())?,
-        },
-        "us1976" => Atmosphere::Standard1976 {
-            site_altitude_m: check(
-                "environment.site_altitude_m",
-                e.site_altitude_m,
-                closed(-500.0, 80_000.0),
-            )?,
-        },
+        "constant" => {
+            let a = Atmosphere::Constant {
+                density_kgm3: density?,
+                temperature_k: temperature?,
+            };
+            site_altitude?;
+            a
+        }
+        "us1976" => {
+            let a = Atmosphere::Standard1976 {
+                site_altitude_m: site_altitude?,
+            };
+            density?;
+            temperature?;
+            a
+        }
         other => {
             return Err(ProblemError::field(
                 "environment.atmosphere",
@@ -716,8 +785,16 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             open_hi: false,
         },
     )?;
+    // The end condition ignores the other condition's key, but it must still be a sensible number.
+    let unused_end = |key: &str, v: Option<f64>| -> R<()> {
+        match v {
+            Some(v) => check(key, v, positive()).map(|_| ()),
+            None => Ok(()),
+        }
+    };
     let end = match p.end.condition.as_str() {
         "time" => {
+            unused_end("end.range_m", p.end.range_m)?;
             let t = p.end.time_s.ok_or_else(|| {
                 ProblemError::field("end.time_s", "missing (end.condition = \"time\")".into())
             })?;
@@ -735,6 +812,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             }
         }
         "range" => {
+            unused_end("end.time_s", p.end.time_s)?;
             let x = p.end.range_m.ok_or_else(|| {
                 ProblemError::field("end.range_m", "missing (end.condition = \"range\")".into())
             })?;
@@ -742,7 +820,11 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
                 x_m: check("end.range_m", x, positive())?,
             }
         }
-        "impact" => EndCondition::Impact,
+        "impact" => {
+            unused_end("end.time_s", p.end.time_s)?;
+            unused_end("end.range_m", p.end.range_m)?;
+            EndCondition::Impact
+        }
         other => {
             return Err(ProblemError::field(
                 "end.condition",
@@ -789,8 +871,26 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         },
         ..Tolerances::default()
     };
+    let rk4_step = |h: f64| {
+        check(
+            "integrator.rk4_step_s",
+            h,
+            Range {
+                lo: 0.0,
+                hi: 1.0,
+                open_lo: true,
+                open_hi: false,
+            },
+        )
+    };
     let method = match ig.method.as_str() {
-        "dopri5" => Method::DormandPrince,
+        "dopri5" => {
+            // Ignored by dopri5, but it must still be a sensible number.
+            if let Some(h) = ig.rk4_step_s {
+                rk4_step(h)?;
+            }
+            Method::DormandPrince
+        }
         "rk4" => {
             let h = ig.rk4_step_s.ok_or_else(|| {
                 ProblemError::field(
@@ -798,18 +898,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
                     "missing (integrator.method = \"rk4\")".into(),
                 )
             })?;
-            Method::Rk4 {
-                step: check(
-                    "integrator.rk4_step_s",
-                    h,
-                    Range {
-                        lo: 0.0,
-                        hi: 1.0,
-                        open_lo: true,
-                        open_hi: false,
-                    },
-                )?,
-            }
+            Method::Rk4 { step: rk4_step(h)? }
         }
         other => {
             return Err(ProblemError::field(

@@ -134,6 +134,7 @@ impl Chain {
 
     /// Forward kinematics with velocities and bias accelerations (Featherstone-style recursion
     /// written with 3-vectors: an axis fixed in the parent turns with it, ȧ = ω_p × a).
+    #[inline]
     pub fn kinematics(&self, y: &ChainState) -> Kinematics {
         let n = self.joints.len();
         let zero = Vector3::zeros();

@@ -154,6 +154,9 @@ pub struct Outcome<const N: usize> {
     pub rejected: usize,
     /// Number of right-hand-side evaluations.
     pub rhs_evals: usize,
+    /// Step size the controller would take next (the unclipped proposal when the last step was
+    /// shortened to land on t_end): a warm start for a continuation of the same system.
+    pub h_next: f64,
 }
 
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -719,6 +722,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
                         steps,
                         rejected,
                         rhs_evals: evals,
+                        h_next: h_new,
                     });
                 }
             }
@@ -731,6 +735,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
                     steps,
                     rejected,
                     rhs_evals: evals,
+                    h_next: h_new.max(h),
                 });
             }
             first_step = false;
@@ -815,6 +820,7 @@ fn rk4<const N: usize, S: OdeSystem<N>>(
                     steps: i + 1,
                     rejected: 0,
                     rhs_evals: evals,
+                    h_next: step,
                 });
             }
         }
@@ -830,6 +836,7 @@ fn rk4<const N: usize, S: OdeSystem<N>>(
         steps: n_steps,
         rejected: 0,
         rhs_evals: evals,
+        h_next: step,
     })
 }
 

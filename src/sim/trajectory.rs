@@ -759,6 +759,7 @@ fn segmented<const N: usize, S: OdeSystem<N>>(
     let mut rejected = 0;
     let mut evals = 0;
     let mut first = true;
+    let mut tol = settings.tolerances;
     let boundaries = knots
         .iter()
         .copied()
@@ -777,17 +778,11 @@ fn segmented<const N: usize, S: OdeSystem<N>>(
                 observer(tt, yy)
             }
         };
-        let out = integrator::integrate(
-            sys,
-            settings.method,
-            &settings.tolerances,
-            t,
-            y,
-            b,
-            events,
-            &mut obs,
-        )?;
+        let out = integrator::integrate(sys, settings.method, &tol, t, y, b, events, &mut obs)?;
         first = false;
+        // Warm-start the next segment of the same phase with the controller's step proposal;
+        // the error control rejects it if the thrust kink at the breakpoint needs less.
+        tol.h_initial = out.h_next;
         steps += out.steps;
         rejected += out.rejected;
         evals += out.rhs_evals;
@@ -801,6 +796,7 @@ fn segmented<const N: usize, S: OdeSystem<N>>(
                 steps,
                 rejected,
                 rhs_evals: evals,
+                h_next: out.h_next,
             });
         }
     }
@@ -811,6 +807,7 @@ fn segmented<const N: usize, S: OdeSystem<N>>(
         steps,
         rejected,
         rhs_evals: evals,
+        h_next: tol.h_initial,
     })
 }
 
