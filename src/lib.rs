@@ -2,6 +2,7 @@
 //!
 //! Data flows one way: `problem.toml` → [`problem`] (validated) → [`model::system::System`] →
 //! [`sim::trajectory::Simulator`] → [`sim::trajectory::Trajectory`].
+pub mod analysis;
 pub mod cli;
 pub mod model;
 pub mod problem;

@@ -307,3 +307,70 @@ fn events_are_located_to_a_nanosecond() {
     let sys_t = common::load(common::TIPOFF).system;
     assert!((t.eog.travel_m - sys_t.rail.total_travel_m()).abs() < 1e-12);
 }
+
+/// A non-finite state is an error naming the phase and the time, not a number in a report.
+#[test]
+fn non_finite_state_is_an_error_with_phase_and_time() {
+    let mut sys = common::load(common::NONTIPOFF).system;
+    sys.env.atmosphere = launchopt::model::atmosphere::Atmosphere::Constant {
+        density_kgm3: 1e308,
+        temperature_k: 288.15,
+    };
+    let err = Simulator::new(sys).expect("sim").run(false).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.starts_with("free flight phase:"), "{msg}");
+    assert!(msg.contains("t = "), "{msg}");
+}
+
+/// Torque-free free flight (no thrust, aerodynamics or gravity) of an unbalanced spinning rocket
+/// conserves the angular momentum R·J·ω in earth axes — the sharper check of the gyroscopic
+/// terms, which do no work and so never show in the energy.
+#[test]
+fn free_flight_conserves_angular_momentum() {
+    let rocket = common::vacuum_rocket(
+        50.0,
+        0.4,
+        20.0,
+        1.0,
+        1e-3,
+        1.0,
+        Imperfection {
+            mu2: 0.05,
+            mu3: -0.08,
+            ..Default::default()
+        },
+    );
+    let env = common::vacuum();
+    let ff = FreeFlight {
+        rocket: &rocket,
+        env: &env,
+    };
+    let rot0 = launchopt::sim::trajectory::launch_frame(0.4, 0.3);
+    let y0 = free_flight::pack(
+        &Vector3::zeros(),
+        &Vector3::new(300.0, 0.0, 0.0),
+        &rot0,
+        &Vector3::new(88.0, 0.5, -0.3),
+    );
+    let h = |t: f64, y: &free_flight::FlightState| {
+        let v = free_flight::view(y);
+        v.rot * (rocket.mass_state(t).inertia * v.omega_body)
+    };
+    let t0 = 0.01;
+    let h0 = h(t0, &y0);
+    let mut worst: f64 = 0.0;
+    integrate(
+        &ff,
+        Method::DormandPrince,
+        &tight(),
+        t0,
+        y0,
+        1.5,
+        &[],
+        &mut |t, y| {
+            worst = worst.max((h(t, y) - h0).norm() / h0.norm());
+        },
+    )
+    .expect("integrates");
+    assert!(worst < 1e-9, "relative angular-momentum drift {worst:e}");
+}

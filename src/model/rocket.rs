@@ -69,6 +69,8 @@ pub struct MassState {
     pub mass: f64,
     /// Mass flow leaving through the nozzle, kg/s (≥ 0).
     pub mass_flow_out: f64,
+    /// Rate of change of the transverse moment of inertia, kg·m²/s (≤ 0 while burning).
+    pub inertia_transverse_rate: f64,
     pub cg_from_nose: f64,
     /// Inertia tensor about the centre of mass, body axes.
     pub inertia: Matrix3<f64>,
@@ -130,6 +132,10 @@ impl Rocket {
             mass: self.mass_kg.at(f),
             mass_flow_out: (self.mass_kg.ignition - self.mass_kg.burnout) * thrust
                 / self.thrust.total_impulse(),
+            inertia_transverse_rate: (self.inertia_transverse_kgm2.burnout
+                - self.inertia_transverse_kgm2.ignition)
+                * thrust
+                / self.thrust.total_impulse(),
             cg_from_nose: self.cg_from_nose_m.at(f),
             inertia,
         }
@@ -157,15 +163,19 @@ impl Rocket {
         }
     }
 
-    /// Jet damping moment −ṁ ℓ_e² (0, q, r) about C (Duncan eqs. 19–20 with the internal-flow
-    /// term ℓ_p neglected), only when enabled.
+    /// Jet damping moment about C, only when enabled. A control-volume balance of the burning
+    /// rocket gives J ω̇ + ω × Jω = M − J̇ ω − ṁ r_e × (ω × r_e); the free-flight equations drop
+    /// the J̇ ω term (mass leaving takes its own angular momentum, which is exact for roll), so
+    /// the transverse remainder is −(ṁ ℓ_e² + İ_T)(0, q, r) = −ṁ (ℓ_e² − ℓ_p²)(0, q, r) with
+    /// ℓ_p² = −İ_T/ṁ: Duncan eqs. 19–20 (and eq. 14's İ terms) combined.
     #[inline]
     pub fn jet_damping_moment(&self, ms: &MassState, omega_body: &Vector3<f64>) -> Vector3<f64> {
         if !self.jet_damping || ms.mass_flow_out == 0.0 {
             return Vector3::zeros();
         }
         let le = self.nozzle_exit_from_nose_m - ms.cg_from_nose;
-        -ms.mass_flow_out * le * le * Vector3::new(0.0, omega_body.y, omega_body.z)
+        let c = ms.mass_flow_out * le * le + ms.inertia_transverse_rate;
+        -c * Vector3::new(0.0, omega_body.y, omega_body.z)
     }
 
     /// Aerodynamic force and moment about C, body axes, for air-relative velocity `v_air`
@@ -216,5 +226,64 @@ impl Rocket {
             imperfection: Imperfection::default(),
             ..self.clone()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::aero::Aero;
+    use nalgebra::Vector3;
+
+    fn rocket(jet: bool) -> Rocket {
+        Rocket {
+            mass_kg: Burn {
+                ignition: 100.0,
+                burnout: 60.0,
+            },
+            inertia_axial_kgm2: Burn {
+                ignition: 0.4,
+                burnout: 0.3,
+            },
+            inertia_transverse_kgm2: Burn {
+                ignition: 90.0,
+                burnout: 40.0,
+            },
+            cg_from_nose_m: Burn {
+                ignition: 1.0,
+                burnout: 1.0,
+            },
+            thrust_point_from_nose_m: 3.0,
+            nozzle_exit_from_nose_m: 3.0,
+            length_m: 3.5,
+            thrust: ThrustCurve::new("t", vec![0.0, 1.0], vec![1000.0, 1000.0]).unwrap(),
+            aero: Aero::none(),
+            imperfection: Imperfection::default(),
+            jet_damping: jet,
+        }
+    }
+
+    /// Jet damping −(ṁ ℓ_e² + İ_T)(0, q, r): ṁ = 40 kg/s, ℓ_e = 2 m, İ_T = −50 kg·m²/s → 110.
+    #[test]
+    fn jet_damping_is_the_control_volume_remainder() {
+        let r = rocket(true);
+        let ms = r.mass_state(0.5);
+        assert!((ms.mass_flow_out - 40.0).abs() < 1e-12);
+        assert!((ms.inertia_transverse_rate + 50.0).abs() < 1e-12);
+        let m = r.jet_damping_moment(&ms, &Vector3::new(80.0, 0.1, -0.2));
+        assert_eq!(
+            m.x, 0.0,
+            "no roll jet damping: mass leaves with its own spin"
+        );
+        assert!((m.y + 110.0 * 0.1).abs() < 1e-12 && (m.z - 110.0 * 0.2).abs() < 1e-12);
+        assert_eq!(
+            rocket(false).jet_damping_moment(&ms, &Vector3::new(0.0, 1.0, 1.0)),
+            Vector3::zeros()
+        );
+        let after = r.mass_state(1.5);
+        assert_eq!(
+            r.jet_damping_moment(&after, &Vector3::new(0.0, 1.0, 1.0)),
+            Vector3::zeros()
+        );
     }
 }

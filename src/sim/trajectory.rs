@@ -111,9 +111,15 @@ pub struct Summary {
     /// Start of tip-off (forward support leaves), when there is tip-off.
     pub tipoff_start_s: Option<f64>,
     pub eog: EogSummary,
+    /// Motor burnout time (the end of the thrust table), s.
+    pub burnout_time_s: f64,
+    /// State at burnout when it happens in free flight; otherwise the state at the nearest
+    /// recorded instant, named by `burnout_state_at` ("burnout", "end_of_guidance" when the
+    /// motor burns out on the launcher, "end" when the flight ends first).
     pub burnout: PointSummary,
+    pub burnout_state_at: &'static str,
     pub end: PointSummary,
-    /// Downrange distance of the centre of mass at the end, m.
+    /// Downrange distance of the centre of mass at the end (along the launch azimuth), m.
     pub range_m: f64,
     pub rail: RailSummary,
     pub steps: usize,
@@ -552,24 +558,83 @@ impl Simulator {
 
     /// Fly the whole trajectory. `record` keeps every accepted step as a sample.
     pub fn run(&self, record: bool) -> Result<Trajectory, SimError> {
-        let s = &self.system;
         let chain = self.chain();
         let mut rec = Recorder::new(record);
         let contact = self.contact_phases(&chain, &mut rec)?;
         let eog = &contact.eog;
         let eog_summary = self.eog_summary(&chain, eog);
+        let state = EogState {
+            t: eog.t,
+            cm: eog.pose.cm,
+            velocity: eog.pose.velocity,
+            rot: eog.pose.rot,
+            omega: eog.pose.omega,
+        };
+        let free = self.free_flight(&state, &mut rec)?;
+        let summary = Summary {
+            detent_release_s: contact.t_release,
+            tipoff_start_s: contact.tipoff_start,
+            eog: eog_summary,
+            burnout_time_s: self.system.rocket.thrust.burnout_time(),
+            burnout: free.burnout,
+            burnout_state_at: free.burnout_state_at,
+            range_m: {
+                let (sa, ca) = self.system.launch.azimuth_rad.sin_cos();
+                ca * free.end.x_m + sa * free.end.y_m
+            },
+            end: free.end,
+            rail: RailSummary {
+                lead_rad_per_m: self.rail.lead,
+                roll_at_start_rad: self.rail.offset,
+                twist_m_per_rev: if self.rail.lead != 0.0 {
+                    Some(2.0 * PI / self.rail.lead)
+                } else {
+                    None
+                },
+            },
+            steps: contact.steps + free.steps,
+            rhs_evals: contact.evals + free.evals,
+        };
+        Ok(Trajectory {
+            summary,
+            samples: rec.samples,
+        })
+    }
 
+    /// The rocket's state at end of guidance (the launch conditions), from the contact phases.
+    pub fn eog_state(&self) -> Result<EogState, SimError> {
+        let chain = self.chain();
+        let mut rec = Recorder::new(false);
+        let eog = self.contact_phases(&chain, &mut rec)?.eog;
+        Ok(EogState {
+            t: eog.t,
+            cm: eog.pose.cm,
+            velocity: eog.pose.velocity,
+            rot: eog.pose.rot,
+            omega: eog.pose.omega,
+        })
+    }
+
+    /// Free flight only, from given launch conditions: the end state. Used by the linearised
+    /// free-flight map (launch conditions → final deviations).
+    pub fn fly_from_eog(&self, eog: &EogState) -> Result<PointSummary, SimError> {
+        let mut rec = Recorder::new(false);
+        Ok(self.free_flight(eog, &mut rec)?.end)
+    }
+
+    fn free_flight(&self, eog: &EogState, rec: &mut Recorder) -> Result<FreeResult, SimError> {
+        let s = &self.system;
         let ff = FreeFlight {
             rocket: &s.rocket,
             env: &s.env,
         };
-        let omega_body = eog.pose.rot.transpose() * eog.pose.omega;
-        let y0 = free_flight::pack(&eog.pose.cm, &eog.pose.velocity, &eog.pose.rot, &omega_body);
+        let omega_body = eog.rot.transpose() * eog.omega;
+        let y0 = free_flight::pack(&eog.cm, &eog.velocity, &eog.rot, &omega_body);
         let knots = s.rocket.thrust.breakpoints();
         let settings = &s.integrator;
         let t_bo = s.rocket.thrust.burnout_time();
-        let mut steps = contact.steps;
-        let mut evals = contact.evals;
+        let mut steps = 0;
+        let mut evals = 0;
         let fail = |e| SimError::Integration {
             phase: "free flight",
             source: e,
@@ -595,8 +660,10 @@ impl Simulator {
             EndCondition::Range { x_m } => x_m,
             _ => f64::INFINITY,
         };
+        let (saz, caz) = s.launch.azimuth_rad.sin_cos();
         let ground = s.env.pivot_height_m;
-        let g_range = move |_t: f64, y: &FlightState| y[0] - x_target;
+        // Downrange distance: along the launch azimuth.
+        let g_range = move |_t: f64, y: &FlightState| caz * y[0] + saz * y[1] - x_target;
         let g_impact = move |_t: f64, y: &FlightState| y[2] - ground;
         let events_range = [Event {
             g: &g_range,
@@ -640,38 +707,17 @@ impl Simulator {
             }
         }
         let end = point_summary(s, t, &y);
-        let burnout = match burnout_state {
-            Some((tb, yb)) => point_summary(s, tb, &yb),
-            None if t_bo <= eog.t => {
-                let omega_b = eog.pose.rot.transpose() * eog.pose.omega;
-                let yb =
-                    free_flight::pack(&eog.pose.cm, &eog.pose.velocity, &eog.pose.rot, &omega_b);
-                point_summary(s, eog.t, &yb)
-            }
-            None => end.clone(),
+        let (burnout, burnout_state_at) = match burnout_state {
+            Some((tb, yb)) => (point_summary(s, tb, &yb), "burnout"),
+            None if t_bo <= eog.t => (point_summary(s, eog.t, &y0), "end_of_guidance"),
+            None => (end.clone(), "end"),
         };
-        let summary = Summary {
-            detent_release_s: contact.t_release,
-            tipoff_start_s: contact.tipoff_start,
-            eog: eog_summary,
+        Ok(FreeResult {
             burnout,
-            range_m: end.x_m,
+            burnout_state_at,
             end,
-            rail: RailSummary {
-                lead_rad_per_m: self.rail.lead,
-                roll_at_start_rad: self.rail.offset,
-                twist_m_per_rev: if self.rail.lead != 0.0 {
-                    Some(2.0 * PI / self.rail.lead)
-                } else {
-                    None
-                },
-            },
             steps,
-            rhs_evals: evals,
-        };
-        Ok(Trajectory {
-            summary,
-            samples: rec.samples,
+            evals,
         })
     }
 
@@ -699,6 +745,25 @@ impl Simulator {
             velocity_mps: [v.x, v.y, v.z],
         }
     }
+}
+
+/// The rocket's state at end of guidance: centre of mass, velocity, attitude (body → E) and
+/// angular velocity (E components).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EogState {
+    pub t: f64,
+    pub cm: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub rot: Matrix3<f64>,
+    pub omega: Vector3<f64>,
+}
+
+struct FreeResult {
+    burnout: PointSummary,
+    burnout_state_at: &'static str,
+    end: PointSummary,
+    steps: usize,
+    evals: usize,
 }
 
 struct EogPoint {

@@ -1,0 +1,122 @@
+//! Robustness over the direction of the rocket's imperfections.
+//!
+//! The rocket's imperfections are body-fixed: turning the rocket by β about its axis before it
+//! is loaded turns the misalignment (α_y, α_z), the thrust-line offset and the principal-axis
+//! tilt (μ₂, μ₃) together (Cochran 1980 Figs. 18–19 vary this direction). To first order the
+//! deviation is linear in the imperfection, d(β) ≈ cos β d(0) + sin β d(π/2), so the mean square
+//! over a uniform β is (|d(0)|² + |d(π/2)|²)/2 (DESIGN.md §1): two flights instead of many.
+//! Gravity and nonlinearity make this approximate; [`robust`] reports both and their discrepancy.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::deviation::{Deviation, Measure};
+use crate::model::rocket::Imperfection;
+use crate::sim::trajectory::{PointSummary, SimError, Simulator};
+
+/// The imperfection pattern turned by β about the body x-axis. Transverse body vectors turn as
+/// (y, z) → (c y − s z, s y + c z); the thrust direction's transverse part is (α_z, −α_y) and
+/// the principal axis's is (μ₃, −μ₂), so both pairs turn as (α_y, α_z) → (c α_y − s α_z,
+/// s α_y + c α_z). With α_z = 0 at β = 0 this is α_y = |α| cos β, α_z = |α| sin β.
+pub fn rotated(im: &Imperfection, beta: f64) -> Imperfection {
+    let (s, c) = beta.sin_cos();
+    Imperfection {
+        alpha_y: c * im.alpha_y - s * im.alpha_z,
+        alpha_z: s * im.alpha_y + c * im.alpha_z,
+        offset_y: c * im.offset_y - s * im.offset_z,
+        offset_z: s * im.offset_y + c * im.offset_z,
+        mu2: c * im.mu2 - s * im.mu3,
+        mu3: s * im.mu2 + c * im.mu3,
+    }
+}
+
+/// The RMS of a measure over a uniform imperfection direction, by both methods.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobustMeasure {
+    pub measure: Measure,
+    /// √((|d(0)|² + |d(π/2)|²)/2).
+    pub shortcut: f64,
+    /// √(mean over N equally spaced β of |d(β)|²) — exact for any deviation that is a
+    /// trigonometric polynomial of degree < N/2 in β.
+    pub sampled: f64,
+    pub directions: usize,
+    /// shortcut / sampled − 1.
+    pub discrepancy: f64,
+    /// β (rad) and the deviation at each sampled direction.
+    pub samples: Vec<(f64, Deviation)>,
+}
+
+fn flight_at(sim: &Simulator, beta: f64) -> Result<PointSummary, SimError> {
+    let mut sys = sim.system().clone();
+    sys.rocket.imperfection = rotated(&sys.rocket.imperfection, beta);
+    Ok(sim.with_system(sys).run(false)?.summary.end)
+}
+
+/// Deviations at directions β_k = 2πk/N (N ≥ 4, a multiple of 4 so that β = 0 and π/2 are
+/// among them and the shortcut reuses those flights). One nominal flight serves all.
+pub fn robust(
+    sim: &Simulator,
+    measure: Measure,
+    directions: usize,
+) -> Result<RobustMeasure, SimError> {
+    let n = directions.max(4).div_ceil(4) * 4;
+    let nominal = sim.nominal().run(false)?.summary.end;
+    let samples: Vec<(f64, Deviation)> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let beta = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            flight_at(sim, beta).map(|p| (beta, Deviation::between(&p, &nominal)))
+        })
+        .collect::<Result<_, _>>()?;
+    let sq = |d: &Deviation| {
+        let v = measure.vector(d);
+        v[0] * v[0] + v[1] * v[1]
+    };
+    let sampled = (samples.iter().map(|(_, d)| sq(d)).sum::<f64>() / n as f64).sqrt();
+    let shortcut = (0.5 * (sq(&samples[0].1) + sq(&samples[n / 4].1))).sqrt();
+    Ok(RobustMeasure {
+        measure,
+        shortcut,
+        sampled,
+        directions: n,
+        discrepancy: shortcut / sampled - 1.0,
+        samples,
+    })
+}
+
+/// The two-flight shortcut alone (the optimizer's objective): flights at β = 0 and π/2.
+pub fn shortcut_rms(sim: &Simulator, measure: Measure) -> Result<f64, SimError> {
+    let nominal = sim.nominal().run(false)?.summary.end;
+    let d0 = Deviation::between(&flight_at(sim, 0.0)?, &nominal);
+    let d90 = Deviation::between(&flight_at(sim, std::f64::consts::FRAC_PI_2)?, &nominal);
+    let sq = |d: &Deviation| {
+        let v = measure.vector(d);
+        v[0] * v[0] + v[1] * v[1]
+    };
+    Ok((0.5 * (sq(&d0) + sq(&d90))).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_turns_the_pattern_rigidly() {
+        let im = Imperfection {
+            alpha_y: 0.01,
+            alpha_z: 0.0,
+            offset_y: 0.001,
+            offset_z: 0.002,
+            mu2: 0.003,
+            mu3: -0.001,
+        };
+        let r = rotated(&im, std::f64::consts::FRAC_PI_2);
+        assert!(r.alpha_y.abs() < 1e-18 && (r.alpha_z - 0.01).abs() < 1e-18);
+        let back = rotated(&r, -std::f64::consts::FRAC_PI_2);
+        assert!((back.offset_y - im.offset_y).abs() < 1e-18 && (back.mu3 - im.mu3).abs() < 1e-18);
+        // Magnitudes are preserved.
+        let r = rotated(&im, 0.7);
+        assert!((r.alpha_y.hypot(r.alpha_z) - 0.01).abs() < 1e-15);
+        assert!((r.mu2.hypot(r.mu3) - im.mu2.hypot(im.mu3)).abs() < 1e-15);
+    }
+}
