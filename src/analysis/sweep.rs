@@ -7,7 +7,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::deviation::{deviation, Deviation, Measure};
-use crate::problem::{ProblemDoc, ProblemError};
+use super::direction::{robust as sampled_rms, shortcut_rms};
+use crate::problem::{ProblemDoc, ProblemError, Robust};
 use crate::sim::trajectory::{SimError, Simulator};
 
 #[derive(Debug, thiserror::Error)]
@@ -39,12 +40,20 @@ pub struct SweepPoint {
     /// The rigid-launcher deviation for this point (differs from the top-level one only when the
     /// swept key changes the rocket, the rail or the environment).
     pub rigid: Deviation,
+    /// With a robust measure: the RMS over the imperfection direction, compliant and rigid
+    /// (the ratio is then rms / rigid_rms).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_rms: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Sweep {
     pub param: String,
     pub measure: Measure,
+    /// "none", "shortcut" or "sampled".
+    pub robust: &'static str,
     /// Rigid-launcher deviation of the unswept problem.
     pub rigid: Deviation,
     pub points: Vec<SweepPoint>,
@@ -74,10 +83,20 @@ pub fn sweep(
     param: &str,
     values: &[f64],
     measure: Measure,
+    robust: Robust,
+    directions: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep, AnalysisError> {
+    let rms = |sim: &Simulator| -> Result<Option<f64>, SimError> {
+        match robust {
+            Robust::None => Ok(None),
+            Robust::Shortcut => shortcut_rms(sim, measure).map(Some),
+            Robust::Sampled => sampled_rms(sim, measure, directions).map(|r| Some(r.sampled)),
+        }
+    };
     let base = Simulator::new(doc.validate()?.system)?;
     let base_rigid = deviation(&base.rigid())?;
+    let base_rigid_rms = rms(&base.rigid())?;
     // Validate every point before flying any: a bad value fails the sweep up front.
     let systems: Vec<_> = values
         .iter()
@@ -106,10 +125,18 @@ pub fn sweep(
                 Simulator::new(sys.clone()).map_err(fail)?
             };
             let compliant = deviation(&sim).map_err(fail)?;
-            let rigid = if sys.rigid() == base_rigid_sys {
-                base_rigid
+            let (rigid, rigid_rms) = if sys.rigid() == base_rigid_sys {
+                (base_rigid, base_rigid_rms)
             } else {
-                deviation(&sim.rigid()).map_err(fail)?
+                (
+                    deviation(&sim.rigid()).map_err(fail)?,
+                    rms(&sim.rigid()).map_err(fail)?,
+                )
+            };
+            let point_rms = rms(&sim).map_err(fail)?;
+            let ratio = match (point_rms, rigid_rms) {
+                (Some(a), Some(b)) => a / b,
+                _ => measure.value(&compliant) / measure.value(&rigid),
             };
             progress();
             Ok(SweepPoint {
@@ -119,14 +146,21 @@ pub fn sweep(
                 d_x_m: compliant.d_x_m,
                 d_y_m: compliant.d_y_m,
                 d_z_m: compliant.d_z_m,
-                ratio: measure.value(&compliant) / measure.value(&rigid),
+                ratio,
                 rigid,
+                rms: point_rms,
+                rigid_rms,
             })
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
     Ok(Sweep {
         param: param.to_string(),
         measure,
+        robust: match robust {
+            Robust::None => "none",
+            Robust::Shortcut => "shortcut",
+            Robust::Sampled => "sampled",
+        },
         rigid: base_rigid,
         points,
     })

@@ -4,7 +4,9 @@
 //! rejects such as a detent force above the peak thrust); 1 a numerical failure (integration
 //! error) or an output that could not be written.
 
+mod linearize;
 mod simulate;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,6 +43,43 @@ enum Command {
         #[arg(long)]
         nominal: bool,
         /// Set a numeric problem key, e.g. --set launcher.frequency_hz=36 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Sweep one numeric problem key; deviations and their ratio to the rigid launcher.
+    Sweep {
+        problem: PathBuf,
+        /// Dotted problem key, e.g. launcher.frequency_hz.
+        #[arg(long)]
+        param: String,
+        #[arg(long, allow_negative_numbers = true)]
+        from: f64,
+        #[arg(long, allow_negative_numbers = true)]
+        to: f64,
+        #[arg(long)]
+        step: f64,
+        /// psi_w, gamma, angular, lateral, y or z (default: the problem's [analysis] measure).
+        #[arg(long)]
+        measure: Option<String>,
+        /// none, shortcut or sampled RMS over the imperfection direction.
+        #[arg(long)]
+        robust: Option<String>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The linearised free-flight map (final deviations vs launch conditions at EOG) and the
+    /// split of the compliant launcher's deviation into rocket-only and launcher parts.
+    Linearize {
+        problem: PathBuf,
+        #[arg(long)]
+        out: Option<PathBuf>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -93,9 +132,52 @@ pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, Failure> {
         .collect()
 }
 
+/// Run `f` on a rayon pool of `threads` workers (or the global pool).
+fn with_threads(
+    threads: Option<usize>,
+    f: impl FnOnce() -> Result<(), Failure> + Send,
+) -> Result<(), Failure> {
+    match threads {
+        None => f(),
+        Some(0) => Err(Failure::input("--threads 0: need at least 1 thread")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Failure::runtime(format!("cannot start {n} threads: {e}")))?
+            .install(f),
+    }
+}
+
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Sweep {
+            problem,
+            param,
+            from,
+            to,
+            step,
+            measure,
+            robust,
+            out,
+            csv,
+            threads,
+            set,
+        } => with_threads(threads, || {
+            sweep::run(sweep::Args {
+                problem: &problem,
+                param: &param,
+                from,
+                to,
+                step,
+                measure: measure.as_deref(),
+                robust: robust.as_deref(),
+                json: out.as_deref(),
+                csv: csv.as_deref(),
+                sets: &set,
+            })
+        }),
+        Command::Linearize { problem, out, set } => linearize::run(&problem, out.as_deref(), &set),
         Command::Simulate {
             problem,
             out,

@@ -29,6 +29,23 @@ pub struct Problem {
     pub name: String,
     pub description: String,
     pub system: System,
+    pub analysis: AnalysisSettings,
+}
+
+/// How deviations are summarised (problem table `[analysis]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalysisSettings {
+    pub measure: crate::analysis::deviation::Measure,
+    pub robust: Robust,
+    pub directions: usize,
+}
+
+/// Robustness over the imperfection direction (see `analysis::direction`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Robust {
+    None,
+    Shortcut,
+    Sampled,
 }
 
 impl ProblemDoc {

@@ -48,6 +48,42 @@ pub struct RawProblem {
     pub end: RawEnd,
     #[serde(default)]
     pub integrator: RawIntegrator,
+    #[serde(default)]
+    pub analysis: RawAnalysis,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawAnalysis {
+    /// "psi_w", "gamma", "angular", "lateral", "y" or "z".
+    #[serde(default = "psi_w")]
+    pub measure: String,
+    /// "none" (the file's imperfection direction), "shortcut" (two-flight RMS over a uniform
+    /// direction) or "sampled" (RMS over `directions` equally spaced directions).
+    #[serde(default = "none")]
+    pub robust: String,
+    #[serde(default = "sixteen")]
+    pub directions: u64,
+}
+
+impl Default for RawAnalysis {
+    fn default() -> Self {
+        RawAnalysis {
+            measure: psi_w(),
+            robust: none(),
+            directions: sixteen(),
+        }
+    }
+}
+
+fn psi_w() -> String {
+    "psi_w".into()
+}
+fn none() -> String {
+    "none".into()
+}
+fn sixteen() -> u64 {
+    16
 }
 
 #[derive(Deserialize, Debug, Clone)]

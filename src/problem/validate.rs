@@ -908,7 +908,40 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         }
     };
 
+    let an = &p.analysis;
+    let measure = crate::analysis::deviation::Measure::parse(&an.measure).ok_or_else(|| {
+        ProblemError::field(
+            "analysis.measure",
+            format!("'{}' is not a measure (allowed: \"psi_w\", \"gamma\", \"angular\", \"lateral\", \"y\", \"z\")", an.measure),
+        )
+    })?;
+    let robust = match an.robust.as_str() {
+        "none" => super::Robust::None,
+        "shortcut" => super::Robust::Shortcut,
+        "sampled" => super::Robust::Sampled,
+        other => {
+            return Err(ProblemError::field(
+                "analysis.robust",
+                format!("'{other}' is not allowed (allowed: \"none\", \"shortcut\", \"sampled\")"),
+            ))
+        }
+    };
+    if !(4..=360).contains(&an.directions) {
+        return Err(ProblemError::field(
+            "analysis.directions",
+            format!(
+                "value {} is outside the allowed range [4, 360]",
+                an.directions
+            ),
+        ));
+    }
+    let analysis = super::AnalysisSettings {
+        measure,
+        robust,
+        directions: an.directions as usize,
+    };
     Ok(Problem {
+        analysis,
         name: p.name.unwrap_or_else(|| "unnamed".into()),
         description: p.description.unwrap_or_default(),
         system: System {
