@@ -41,10 +41,10 @@ pub fn run(problem: &Path, json: Option<&Path>, sets: &[String]) -> Result<(), F
         "\n  {:>14} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
         "", "rocket only", "launcher", "(aim)", "(rate)", "predicted", "simulated"
     );
-    for i in 0..5 {
+    for (i, name) in OUTPUTS.iter().enumerate() {
         println!(
             "  {:>14} {:>+13.5e} {:>+13.5e} {:>+13.5e} {:>+13.5e} {:>+13.5e} {:>+13.5e}",
-            OUTPUTS[i],
+            name,
             ex.rigid[i],
             ex.launcher[i],
             ex.launcher_aim[i],
