@@ -45,9 +45,14 @@ fn as_vec(d: &Deviation) -> [f64; 5] {
     [d.d_x_m, d.d_y_m, d.d_z_m, d.d_psi_w_rad, d.d_gamma_rad]
 }
 
-/// The EOG state perturbed by `delta` (coordinates of [`INPUTS`]): attitude by small rotations
-/// about y_L0 (pitch, nose up positive) and z_L0 (yaw); angular rate and velocity by L0
-/// components.
+/// The EOG state perturbed by `delta` (coordinates of [`INPUTS`]).
+///
+/// - pitch/yaw: an *aim change* — the whole launch state (attitude, velocity and angular
+///   velocity, so the spin stays on the rocket's axis) turned by small rotations about y_L0
+///   (pitch, nose up positive) and z_L0 (yaw). Turning the attitude alone would tip the 14 Hz
+///   spin vector off the axis, i.e. add a transverse rate of p·δ, and mix the two mechanisms.
+/// - pitch/yaw rate: transverse angular velocity added about y_L0, z_L0.
+/// - v_y, v_z: transverse velocity added along y_L0, z_L0 (an angle of attack at EOG).
 pub fn perturb(eog: &EogState, l0: &Matrix3<f64>, delta: &[f64; 6]) -> EogState {
     let ey = l0 * Vector3::y();
     let ez = l0 * Vector3::z();
@@ -57,19 +62,20 @@ pub fn perturb(eog: &EogState, l0: &Matrix3<f64>, delta: &[f64; 6]) -> EogState 
     EogState {
         t: eog.t,
         cm: eog.cm,
-        velocity: eog.velocity + ey * delta[4] + ez * delta[5],
+        velocity: rot * eog.velocity + ey * delta[4] + ez * delta[5],
         rot: rot * eog.rot,
-        omega: eog.omega + ey * delta[2] + ez * delta[3],
+        omega: rot * eog.omega + ey * delta[2] + ez * delta[3],
     }
 }
 
-/// Launch-condition coordinates of `s` relative to `reference`.
+/// Launch-condition coordinates of `s` relative to `reference` (the inverse of [`perturb`]).
 pub fn difference(s: &EogState, reference: &EogState, l0: &Matrix3<f64>) -> [f64; 6] {
     let ey = l0 * Vector3::y();
     let ez = l0 * Vector3::z();
-    let dr = Rotation3::from_matrix_unchecked(s.rot * reference.rot.transpose()).scaled_axis();
-    let dw = s.omega - reference.omega;
-    let dv = s.velocity - reference.velocity;
+    let turn = Rotation3::from_matrix_unchecked(s.rot * reference.rot.transpose());
+    let dr = turn.scaled_axis();
+    let dw = s.omega - turn * reference.omega;
+    let dv = s.velocity - turn * reference.velocity;
     [
         dr.dot(&ey),
         dr.dot(&ez),
@@ -186,5 +192,9 @@ mod tests {
         let axis = up.rot * Vector3::x();
         let axis0 = eog.rot * Vector3::x();
         assert!(axis.z < axis0.z);
+        // An aim change keeps the spin on the axis and the velocity along it.
+        let spin_axis = up.omega.normalize();
+        assert!((spin_axis - axis).norm() < 1e-12);
+        assert!((up.velocity.normalize() - axis).norm() < 1e-12);
     }
 }

@@ -97,9 +97,12 @@ pub struct PivotAxis {
     pub free: bool,
     /// Inertia about the pivot, kg·m².
     pub inertia_kgm2: f64,
-    /// Unloaded natural frequency, Hz.
+    /// Natural frequency, Hz, of the axis with inertia `reference_inertia_kgm2`.
     pub frequency_hz: f64,
     pub damping_ratio: f64,
+    /// The inertia the frequency refers to: the launcher alone (`inertia_kgm2`, the unloaded
+    /// frequency of DESIGN.md §3) or launcher plus rocket at ignition (the loaded frequency).
+    pub reference_inertia_kgm2: f64,
 }
 
 /// Cochran's idealised launcher (1980, Fig. 6): centre of mass at the pivot O.
@@ -117,7 +120,7 @@ impl Launcher for PivotLauncher {
     fn chain(&self) -> LauncherChain {
         let mut yaw = Joint::revolute("launcher_yaw", Vector3::z(), Vector3::zeros());
         let (k, c) = spring_from_frequency(
-            self.yaw.inertia_kgm2,
+            self.yaw.reference_inertia_kgm2,
             self.yaw.frequency_hz,
             self.yaw.damping_ratio,
         );
@@ -126,7 +129,7 @@ impl Launcher for PivotLauncher {
         yaw.free = self.yaw.free;
         let mut pitch = Joint::revolute("launcher_pitch", Vector3::y(), Vector3::zeros());
         let (k, c) = spring_from_frequency(
-            self.pitch.inertia_kgm2,
+            self.pitch.reference_inertia_kgm2,
             self.pitch.frequency_hz,
             self.pitch.damping_ratio,
         );

@@ -203,6 +203,10 @@ pub struct RawLauncher {
     pub tipoff_pivot_from_nose_m: Option<f64>,
     #[serde(default = "yes")]
     pub start_in_equilibrium: bool,
+    /// "unloaded" (the frequency of the launcher alone) or "loaded" (launcher plus the rocket
+    /// at its ignition position).
+    #[serde(default = "unloaded")]
+    pub frequency_basis: String,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -292,6 +296,9 @@ impl Default for RawIntegrator {
     }
 }
 
+fn unloaded() -> String {
+    "unloaded".into()
+}
 fn one() -> f64 {
     1.0
 }

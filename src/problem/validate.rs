@@ -537,6 +537,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             inertia_kgm2,
             frequency_hz,
             damping_ratio,
+            reference_inertia_kgm2: inertia_kgm2,
         })
     };
     let pitch = axis(
@@ -609,6 +610,24 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
     ] {
         if let (Some(v), Some(_), Some(_)) = (shared, pitch_key, yaw_key) {
             check(key, v, range)?;
+        }
+    }
+    // The frequency's reference inertia: the launcher alone, or with the rocket at ignition
+    // (I_T + m d² about the pivot axis, the rocket's CG being d = pivot_to_cg_m from O).
+    let (mut pitch, mut yaw) = (pitch, yaw);
+    match l.frequency_basis.as_str() {
+        "unloaded" => {}
+        "loaded" => {
+            let d = l.pivot_to_cg_m;
+            let extra = rocket.inertia_transverse_kgm2.ignition + rocket.mass_kg.ignition * d * d;
+            pitch.reference_inertia_kgm2 += extra;
+            yaw.reference_inertia_kgm2 += extra;
+        }
+        other => {
+            return Err(ProblemError::field(
+                "launcher.frequency_basis",
+                format!("'{other}' is not allowed (allowed: \"unloaded\", \"loaded\")"),
+            ))
         }
     }
     let launcher = LauncherModel::Pivot(PivotLauncher {
