@@ -3,5 +3,6 @@
 //! sweeps (the nonlinear frequency response, §4.1) and the linearised free-flight map.
 pub mod deviation;
 pub mod direction;
+pub mod history;
 pub mod linear;
 pub mod sweep;

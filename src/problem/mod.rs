@@ -133,6 +133,45 @@ impl ProblemDoc {
         }
     }
 
+    /// Set any key (string, array, table) by its dotted name — for studies that switch a
+    /// modelling option such as `launcher.frequency_basis`. The schema decides on validation.
+    pub fn set_value(&mut self, key: &str, value: toml::Value) -> Result<(), ProblemError> {
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(ProblemError::field(
+                key,
+                format!("'{key}' is not a dotted key"),
+            ));
+        }
+        let mut table = &mut self.value;
+        for p in &parts[..parts.len() - 1] {
+            table = match table.get_mut(*p) {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(ProblemError::field(
+                        key,
+                        format!("no table '{p}' in the problem"),
+                    ))
+                }
+            };
+        }
+        table.insert(parts[parts.len() - 1].to_string(), value);
+        Ok(())
+    }
+
+    /// Remove a key (so that its default applies); absent keys are fine.
+    pub fn remove(&mut self, key: &str) {
+        let parts: Vec<&str> = key.split('.').collect();
+        let mut table = &mut self.value;
+        for p in &parts[..parts.len() - 1] {
+            table = match table.get_mut(*p) {
+                Some(toml::Value::Table(t)) => t,
+                _ => return,
+            };
+        }
+        table.remove(parts[parts.len() - 1]);
+    }
+
     /// A copy with one numeric key changed.
     pub fn with(&self, key: &str, x: f64) -> Result<ProblemDoc, ProblemError> {
         let mut d = self.clone();

@@ -1,0 +1,313 @@
+//! A small line-chart writer for the engineering reports (time histories, sweeps): SVG via
+//! `plotters`, text emitted as SVG `<text>` (no font rasterisation needed).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+/// One curve of a chart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A line chart: data series plus labelled reference lines.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Chart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    /// Horizontal reference lines (e.g. the rigid-launcher value), labelled in the legend.
+    pub hlines: Vec<(String, f64)>,
+    /// Vertical reference lines (e.g. a published band centre).
+    pub vlines: Vec<(String, f64)>,
+}
+
+/// Chart size in pixels.
+pub const WIDTH: u32 = 800;
+pub const HEIGHT: u32 = 500;
+
+/// Data-series colours (the "tab10" palette), cycled.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// Reference-line colours (drawn dashed), cycled.
+const REFERENCE: [RGBColor; 4] = [
+    RGBColor(0, 0, 0),
+    RGBColor(127, 127, 127),
+    RGBColor(128, 0, 0),
+    RGBColor(0, 0, 128),
+];
+
+/// Fraction of the data span added on each side of an axis.
+const PAD: f64 = 0.05;
+
+/// Padded axis range over finite values; `None` when there are none.
+fn axis_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 {
+        PAD * span
+    } else if lo != 0.0 {
+        // A constant series: a band of ±5% of its value.
+        PAD * lo.abs()
+    } else {
+        1.0
+    };
+    let (a, b) = (lo - pad, hi + pad);
+    if a.is_finite() && b.is_finite() && a < b {
+        Some((a, b))
+    } else {
+        None
+    }
+}
+
+/// Tick-label formatter for an axis spanning `[lo, hi]`: scientific notation when the axis is
+/// at a very small or very large scale, three decimals otherwise.
+fn tick_format(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let m = lo.abs().max(hi.abs());
+    let sci = !(1e-2..=1e4).contains(&m);
+    move |v: &f64| {
+        if sci {
+            format!("{v:.3e}")
+        } else {
+            format!("{v:.3}")
+        }
+    }
+}
+
+fn finite(p: &(f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+/// Render `chart` as SVG text (800×500). Non-finite points are skipped; a chart without any
+/// finite data point is an error.
+pub fn svg(chart: &Chart) -> Result<String, String> {
+    let pts = || {
+        chart
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| finite(p))
+    };
+    if pts().next().is_none() {
+        return Err(format!(
+            "chart '{}': no finite data points to plot",
+            chart.title
+        ));
+    }
+    let ref_x = chart.vlines.iter().map(|(_, x)| *x);
+    let ref_y = chart.hlines.iter().map(|(_, y)| *y);
+    let (x0, x1) = axis_range(pts().map(|p| p.0).chain(ref_x))
+        .ok_or_else(|| format!("chart '{}': no usable x range", chart.title))?;
+    let (y0, y1) = axis_range(pts().map(|p| p.1).chain(ref_y))
+        .ok_or_else(|| format!("chart '{}': no usable y range", chart.title))?;
+
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
+        draw(&root, chart, (x0, x1), (y0, y1))
+            .map_err(|e| format!("chart '{}': {e}", chart.title))?;
+        root.present()
+            .map_err(|e| format!("chart '{}': {e}", chart.title))?;
+    }
+    Ok(buf)
+}
+
+type DrawResult =
+    Result<(), DrawingAreaErrorKind<<SVGBackend<'static> as DrawingBackend>::ErrorType>>;
+
+fn draw(
+    root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    chart: &Chart,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> DrawResult {
+    root.fill(&WHITE)?;
+    let mut ctx = ChartBuilder::on(root)
+        .caption(&chart.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(85)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    let fx = tick_format(x0, x1);
+    let fy = tick_format(y0, y1);
+    ctx.configure_mesh()
+        .x_desc(chart.x_label.as_str())
+        .y_desc(chart.y_label.as_str())
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(200, 200, 200))
+        .draw()?;
+
+    for (i, s) in chart.series.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let style = color.stroke_width(2);
+        let data: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        ctx.draw_series(LineSeries::new(data, style))?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], color.filled()));
+    }
+
+    let refs = chart
+        .hlines
+        .iter()
+        .map(|(name, y)| (name, vec![(x0, *y), (x1, *y)]))
+        .chain(
+            chart
+                .vlines
+                .iter()
+                .map(|(name, x)| (name, vec![(*x, y0), (*x, y1)])),
+        );
+    for (i, (name, line)) in refs.enumerate() {
+        let color = REFERENCE[i % REFERENCE.len()];
+        let style = color.stroke_width(2);
+        ctx.draw_series(DashedLineSeries::new(line, 8, 5, style))?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (7, 0)], style)
+                    + PathElement::new(vec![(11, 0), (18, 0)], style)
+            });
+    }
+
+    ctx.configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
+
+/// Render `chart` and write it to `path` atomically (temp file + rename).
+pub fn write_svg(path: &Path, chart: &Chart) -> Result<(), String> {
+    let text = svg(chart)?;
+    crate::report::atomic::write(path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chart() -> Chart {
+        Chart {
+            title: "Launcher pitch deviation".into(),
+            x_label: "t (s)".into(),
+            y_label: "d theta (rad)".into(),
+            series: vec![
+                Series {
+                    name: "compliant".into(),
+                    points: (0..50)
+                        .map(|i| {
+                            let t = i as f64 * 0.01;
+                            (t, 1e-3 * (20.0 * t).sin())
+                        })
+                        .collect(),
+                },
+                Series {
+                    name: "stiff".into(),
+                    points: vec![(0.0, 0.0), (0.25, 5e-4), (0.5, 2e-4)],
+                },
+            ],
+            hlines: vec![("rigid launcher".into(), 8e-4)],
+            vlines: vec![("band centre".into(), 0.3)],
+        }
+    }
+
+    #[test]
+    fn contains_title_and_names() {
+        let s = svg(&chart()).unwrap();
+        assert!(s.starts_with("<svg"), "{}", &s[..80.min(s.len())]);
+        assert!(s.contains("width=\"800\"") && s.contains("height=\"500\""));
+        for name in [
+            "Launcher pitch deviation",
+            "compliant",
+            "stiff",
+            "rigid launcher",
+            "band centre",
+            "t (s)",
+            "d theta (rad)",
+        ] {
+            assert!(s.contains(name), "missing {name}");
+        }
+        // Small-scale y axis: scientific tick labels.
+        assert!(s.contains("e-4") || s.contains("e-3"));
+    }
+
+    #[test]
+    fn nan_points_are_skipped() {
+        let mut c = chart();
+        c.series[1].points.insert(1, (f64::NAN, 1.0));
+        c.series[1].points.push((0.6, f64::INFINITY));
+        let s = svg(&c).unwrap();
+        assert!(!s.contains("NaN") && !s.contains("inf"));
+        // Same ranges as without the bad points: the axes are unchanged.
+        assert_eq!(s, svg(&chart()).unwrap());
+    }
+
+    #[test]
+    fn empty_chart_is_an_error() {
+        let c = Chart {
+            title: "empty".into(),
+            ..Chart::default()
+        };
+        assert!(svg(&c).is_err());
+        let nan_only = Chart {
+            series: vec![Series {
+                name: "bad".into(),
+                points: vec![(f64::NAN, 0.0), (1.0, f64::NAN)],
+            }],
+            ..c
+        };
+        assert!(svg(&nan_only).is_err());
+    }
+
+    #[test]
+    fn constant_series_and_formatting() {
+        let c = Chart {
+            title: "constant".into(),
+            series: vec![Series {
+                name: "zero".into(),
+                points: vec![(0.0, 0.0), (1.0, 0.0)],
+            }],
+            ..Chart::default()
+        };
+        assert!(svg(&c).is_ok());
+        assert_eq!(axis_range([2.0, 2.0].into_iter()), Some((1.9, 2.1)));
+        assert_eq!(axis_range([0.0].into_iter()), Some((-1.0, 1.0)));
+        let (a, b) = axis_range([0.0, 10.0, f64::NAN].into_iter()).unwrap();
+        assert!((a + 0.5).abs() < 1e-12 && (b - 10.5).abs() < 1e-12);
+        assert_eq!(tick_format(0.0, 1.0)(&0.5), "0.500");
+        assert_eq!(tick_format(0.0, 1e-3)(&5e-4), "5.000e-4");
+        assert_eq!(tick_format(0.0, 2e5)(&1.5e5), "1.500e5");
+    }
+
+    #[test]
+    fn writes_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.svg");
+        write_svg(&path, &chart()).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("compliant"));
+    }
+}

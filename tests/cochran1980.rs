@@ -1,0 +1,152 @@
+//! Cochran 1980 frequency responses (issue: dispersion relative to the rigid launcher).
+//!
+//! The bundled problem (DESIGN.md §5 reconstruction, unloaded launcher frequency) is pinned to
+//! the band structure reports/cochran1980.md documents, so that any physics change that moves it
+//! shows here; the loaded-frequency reading the study names as closest to Cochran is checked
+//! against the published low band; and the high band's absence is pinned as a bound.
+
+use std::path::Path;
+
+use launchopt::analysis::deviation::Measure;
+use launchopt::analysis::direction::robust;
+use launchopt::analysis::sweep::{grid, sweep, Sweep};
+use launchopt::problem::{ProblemDoc, Robust};
+use launchopt::report::sweep::favourable_bands;
+use launchopt::sim::trajectory::Simulator;
+
+fn doc(path: &str) -> ProblemDoc {
+    ProblemDoc::load(Path::new(path)).expect("bundled problem")
+}
+
+fn response(d: &ProblemDoc) -> Sweep {
+    let values = grid(2.0, 50.0, 0.5).unwrap();
+    sweep(
+        d,
+        "launcher.frequency_hz",
+        &values,
+        Measure::PsiW,
+        Robust::None,
+        16,
+        &|| {},
+    )
+    .expect("sweep")
+}
+
+fn ratio_at(s: &Sweep, f: f64) -> f64 {
+    s.points
+        .iter()
+        .find(|p| (p.value - f).abs() < 1e-9)
+        .expect("grid point")
+        .ratio
+}
+
+fn zero_crossings(s: &Sweep) -> Vec<f64> {
+    s.points
+        .windows(2)
+        .filter(|w| w[0].d_psi_w_rad.signum() != w[1].d_psi_w_rad.signum())
+        .map(|w| {
+            let (a, b) = (w[0].d_psi_w_rad, w[1].d_psi_w_rad);
+            w[0].value + (w[1].value - w[0].value) * a / (a - b)
+        })
+        .collect()
+}
+
+/// Fig. 16: rigid-launcher Δψ_w = 32.44e-3 rad. 25%: the OCR lost the elevation, atmosphere and
+/// CG, and the reconstruction's sensitivity to them (report, reconciliation table) is ±15%.
+#[test]
+fn rigid_deviation_matches_fig16() {
+    let s = response(&doc("problems/cochran1980_nontipoff.toml"));
+    assert!(
+        (s.rigid.d_psi_w_rad / 32.44e-3 - 1.0).abs() < 0.25,
+        "{}",
+        s.rigid.d_psi_w_rad
+    );
+}
+
+/// The bundled problem's response, pinned: one favourable band 9.5–16.5 Hz (edges ±1 Hz) with
+/// Δψ_w through zero at 12.8 Hz (±1 Hz; the band's grid minimum is this zero crossing, so its
+/// depth is pinned as "≤ 0.1" rather than a ±10% of a near-zero number), ratio 2.18 at 5 Hz,
+/// the detrimental peak 1.96 near 25–26 Hz and 1.47 at 36 Hz (each ±10%).
+#[test]
+fn bundled_response_is_pinned() {
+    let s = response(&doc("problems/cochran1980_nontipoff.toml"));
+    let bands = favourable_bands(&s);
+    assert_eq!(bands.len(), 1, "{bands:?}");
+    let b = &bands[0];
+    assert!(
+        (b.from - 9.5).abs() <= 1.0 && (b.to - 16.5).abs() <= 1.0,
+        "{b:?}"
+    );
+    assert!(b.best_ratio <= 0.1, "{b:?}");
+    let z = zero_crossings(&s);
+    assert_eq!(z.len(), 1, "{z:?}");
+    assert!((z[0] - 12.8).abs() <= 1.0, "{z:?}");
+    let within = |x: f64, v: f64| (x / v - 1.0).abs() <= 0.10;
+    assert!(within(ratio_at(&s, 5.0), 2.18), "{}", ratio_at(&s, 5.0));
+    assert!(within(ratio_at(&s, 36.0), 1.47), "{}", ratio_at(&s, 36.0));
+    let (f_peak, r_peak) = s
+        .points
+        .iter()
+        .filter(|p| p.value >= 17.0)
+        .map(|p| (p.value, p.ratio))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(
+        (f_peak - 25.5).abs() <= 1.0 && within(r_peak, 1.96),
+        "peak {r_peak} at {f_peak}"
+    );
+}
+
+/// The closest configuration (loaded-frequency reading): a favourable band with
+/// |Δψ_w| ≤ 0.5 × rigid inside 4–8 Hz and a detrimental region near 10 Hz, as Figs. 16, 25, 27.
+#[test]
+fn closest_configuration_has_the_published_low_band() {
+    let s = response(&doc("problems/cochran1980_nontipoff_loaded.toml"));
+    let low = s
+        .points
+        .iter()
+        .filter(|p| (4.0..=8.0).contains(&p.value))
+        .map(|p| p.ratio)
+        .fold(f64::INFINITY, f64::min);
+    assert!(low <= 0.5, "best ratio in 4–8 Hz {low}");
+    for f in [9.0, 10.0, 11.0] {
+        assert!(ratio_at(&s, f) > 1.0, "{f} Hz: {}", ratio_at(&s, f));
+    }
+}
+
+/// The high band: for the closest configuration the smallest Δψ_w ratio over 32–40 Hz is the
+/// bound the report computes (1.04), pinned ±0.03 — there is no favourable band there.
+#[test]
+fn closest_configuration_high_band_bound() {
+    let s = response(&doc("problems/cochran1980_nontipoff_loaded.toml"));
+    let m = s
+        .points
+        .iter()
+        .filter(|p| (32.0..=40.0).contains(&p.value))
+        .map(|p| p.ratio)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        m > 1.0 && (m - 1.04).abs() <= 0.03,
+        "min ratio over 32–40 Hz {m}"
+    );
+}
+
+/// DESIGN.md §1: the two-flight RMS over a uniform misalignment direction agrees with direct
+/// sampling (16 directions) within 5% at 36 Hz, for the norm measures.
+#[test]
+fn direction_shortcut_agrees_with_sampling() {
+    for path in [
+        "problems/cochran1980_nontipoff.toml",
+        "problems/cochran1980_nontipoff_loaded.toml",
+    ] {
+        let d = doc(path).with("launcher.frequency_hz", 36.0).unwrap();
+        let sim = Simulator::new(d.validate().unwrap().system).unwrap();
+        for m in [Measure::Angular, Measure::Lateral] {
+            let r = robust(&sim, m, 16).unwrap();
+            assert!(r.discrepancy.abs() < 0.05, "{path} {}: {r:?}", m.name());
+            // Sampling really varies the direction: the deviation turns with β.
+            let (d0, d90) = (r.samples[0].1, r.samples[4].1);
+            assert!((d0.d_psi_w_rad - d90.d_psi_w_rad).abs() > 1e-3);
+        }
+    }
+}
