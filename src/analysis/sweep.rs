@@ -8,8 +8,31 @@ use serde::Serialize;
 
 use super::deviation::{deviation, Deviation, Measure};
 use super::direction::{robust as sampled_rms, shortcut_rms};
+use crate::model::launcher::LauncherModel;
+use crate::model::system::System;
 use crate::problem::{ProblemDoc, ProblemError, Robust};
 use crate::sim::trajectory::{SimError, Simulator};
+
+/// `sys` with its launcher locked, and with the spring of every locked axis (frequency, damping
+/// ratio, reference inertia — no flight reads them: locked joints stay at zero, and springs act
+/// only on free joints) cleared. Two systems with equal keys fly bit-identical rigid-launcher
+/// trajectories and resolve the same rail, so a sweep over a launcher spring reuses the baseline
+/// instead of re-solving the rail and re-flying the rigid launcher at every point.
+fn rigid_key(sys: &System) -> System {
+    let mut s = sys.rigid();
+    match &mut s.launcher {
+        LauncherModel::Pivot(p) => {
+            for axis in [&mut p.pitch, &mut p.yaw] {
+                if !axis.free {
+                    axis.frequency_hz = 0.0;
+                    axis.damping_ratio = 0.0;
+                    axis.reference_inertia_kgm2 = 0.0;
+                }
+            }
+        }
+    }
+    s
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
@@ -106,8 +129,8 @@ pub fn sweep(
                 .map(|p| p.system)
         })
         .collect::<Result<_, _>>()?;
-    let base_rail_ref = base.system().nominal().rigid();
-    let base_rigid_sys = base.system().rigid();
+    let base_rail_ref = rigid_key(&base.system().nominal());
+    let base_rigid_sys = rigid_key(base.system());
     let points = values
         .par_iter()
         .zip(systems.par_iter())
@@ -119,13 +142,13 @@ pub fn sweep(
             };
             // The rail is solved on the nominal rocket and rigid launcher: reuse it when the
             // swept key does not touch either (e.g. a launcher frequency).
-            let sim = if sys.nominal().rigid() == base_rail_ref {
+            let sim = if rigid_key(&sys.nominal()) == base_rail_ref {
                 base.with_system(sys.clone())
             } else {
                 Simulator::new(sys.clone()).map_err(fail)?
             };
             let compliant = deviation(&sim).map_err(fail)?;
-            let (rigid, rigid_rms) = if sys.rigid() == base_rigid_sys {
+            let (rigid, rigid_rms) = if rigid_key(sys) == base_rigid_sys {
                 (base_rigid, base_rigid_rms)
             } else {
                 (
@@ -179,5 +202,46 @@ mod tests {
         assert!(grid(1.0, 0.0, 0.1).is_err());
         assert!(grid(0.0, 1.0, 0.0).is_err());
         assert!(grid(0.0, f64::NAN, 0.1).is_err());
+    }
+
+    /// The assumption behind [`rigid_key`]: the locked launcher's springs never enter a flight,
+    /// so the rail and the rigid-launcher deviation of a freshly built simulator are bit-identical
+    /// whatever the (locked) frequency and damping.
+    #[test]
+    fn locked_springs_do_not_change_the_rigid_launcher() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/problems/cochran1980_nontipoff.toml"
+        );
+        let doc = ProblemDoc::load(std::path::Path::new(path)).unwrap();
+        let base = Simulator::new(doc.validate().unwrap().system).unwrap();
+        let base_rigid = deviation(&base.rigid()).unwrap();
+        for (key, v) in [
+            ("launcher.frequency_hz", 7.0),
+            ("launcher.frequency_hz", 49.5),
+            ("launcher.damping_ratio", 0.35),
+        ] {
+            let sys = doc.with(key, v).unwrap().validate().unwrap().system;
+            assert_eq!(rigid_key(&sys), rigid_key(base.system()), "{key} = {v}");
+            let fresh = Simulator::new(sys).unwrap();
+            assert_eq!(
+                deviation(&fresh.rigid()).unwrap(),
+                base_rigid,
+                "{key} = {v}"
+            );
+        }
+        // A key the rigid launcher does feel keeps its own baseline.
+        let sys = doc
+            .with("imperfections.thrust_misalignment_y_rad", 0.005)
+            .unwrap()
+            .validate()
+            .unwrap()
+            .system;
+        assert_ne!(rigid_key(&sys), rigid_key(base.system()));
+        assert_eq!(
+            rigid_key(&sys.nominal()),
+            rigid_key(&base.system().nominal()),
+            "the nominal rocket (and so the rail) does not depend on the misalignment"
+        );
     }
 }

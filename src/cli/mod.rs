@@ -6,6 +6,7 @@
 
 mod linearize;
 mod simulate;
+mod solve;
 mod sweep;
 
 use std::path::PathBuf;
@@ -68,6 +69,22 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Optimise the launcher over the problem's [design] section: global sample, every distinct
+    /// local optimum, constrained refinement, ideal launch conditions.
+    Solve {
+        problem: PathBuf,
+        /// Write solve.json, solve.md and SVG figures into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override design.seed.
+        #[arg(long)]
+        seed: Option<u64>,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -177,6 +194,13 @@ pub fn run() -> ExitCode {
                 sets: &set,
             })
         }),
+        Command::Solve {
+            problem,
+            out,
+            seed,
+            threads,
+            set,
+        } => with_threads(threads, || solve::run(&problem, out.as_deref(), seed, &set)),
         Command::Linearize { problem, out, set } => linearize::run(&problem, out.as_deref(), &set),
         Command::Simulate {
             problem,

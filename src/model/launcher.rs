@@ -152,10 +152,17 @@ impl Launcher for PivotLauncher {
         }
     }
 
+    /// Locked axes keep no spring data: no flight reads a locked axis's spring, and clearing
+    /// it makes the rigid variants of designs that differ only in launcher frequency, damping
+    /// or reference inertia compare equal, so their rigid baseline and rail are computed once.
     fn locked(&self) -> Self {
         let mut l = *self;
-        l.pitch.free = false;
-        l.yaw.free = false;
+        for axis in [&mut l.pitch, &mut l.yaw] {
+            axis.free = false;
+            axis.frequency_hz = 0.0;
+            axis.damping_ratio = 0.0;
+            axis.reference_inertia_kgm2 = 0.0;
+        }
         l
     }
 }

@@ -5,7 +5,7 @@
 //! A problem is kept as a TOML document so that a sweep or the optimizer can set any numeric
 //! key by its dotted name ([`ProblemDoc::with`]) and re-validate.
 
-mod raw;
+pub(crate) mod raw;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -30,6 +30,8 @@ pub struct Problem {
     pub description: String,
     pub system: System,
     pub analysis: AnalysisSettings,
+    /// The `[design]` section, when the problem is to be solved.
+    pub design: Option<crate::optimize::design::DesignSpec>,
 }
 
 /// How deviations are summarised (problem table `[analysis]`).
@@ -49,14 +51,50 @@ pub enum Robust {
 }
 
 impl ProblemDoc {
+    /// Load a problem file. A top-level `base = "other.toml"` (relative to this file) loads that
+    /// problem first and overlays this file's tables on it, key by key — a variation of a
+    /// bundled problem needs only the keys it changes.
     pub fn load(path: &Path) -> Result<ProblemDoc, ProblemError> {
+        Self::load_depth(path, 0)
+    }
+
+    fn load_depth(path: &Path, depth: usize) -> Result<ProblemDoc, ProblemError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ProblemError::file(path, format!("cannot read the problem file: {e}")))?;
         let base_dir = path
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
-        ProblemDoc::parse(&text, &base_dir, &path.display().to_string())
+        let mut doc = ProblemDoc::parse(&text, &base_dir, &path.display().to_string())?;
+        let base = match doc.value.remove("base") {
+            None => return Ok(doc),
+            Some(toml::Value::String(b)) => b,
+            Some(other) => {
+                return Err(ProblemError::field(
+                    "base",
+                    format!(
+                        "{}: is a {}, not a file name",
+                        path.display(),
+                        other.type_str()
+                    ),
+                ))
+            }
+        };
+        if depth >= 8 {
+            return Err(ProblemError::field(
+                "base",
+                format!(
+                    "{}: more than 8 nested base files (a cycle?)",
+                    path.display()
+                ),
+            ));
+        }
+        let mut merged = Self::load_depth(&base_dir.join(&base), depth + 1).map_err(|e| {
+            ProblemError::field("base", format!("{}: base '{base}': {e}", path.display()))
+        })?;
+        overlay(&mut merged.value, doc.value);
+        merged.source = doc.source;
+        Ok(merged)
     }
 
     pub fn parse(text: &str, base_dir: &Path, source: &str) -> Result<ProblemDoc, ProblemError> {
@@ -205,6 +243,18 @@ impl ProblemDoc {
 
     pub fn source(&self) -> &str {
         &self.source
+    }
+}
+
+/// Overlay `top` on `base`: tables merge recursively, every other value replaces.
+fn overlay(base: &mut toml::Table, top: toml::Table) {
+    for (k, v) in top {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(t)) => overlay(b, t),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
     }
 }
 

@@ -50,6 +50,82 @@ pub struct RawProblem {
     pub integrator: RawIntegrator,
     #[serde(default)]
     pub analysis: RawAnalysis,
+    #[serde(default)]
+    pub design: Option<RawDesign>,
+}
+
+/// `[design]`: what `launchopt solve` may change and what it minimises.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawDesign {
+    /// A measure name (see `[analysis]`); the objective is its ratio to the rigid launcher.
+    #[serde(default = "angular")]
+    pub objective: String,
+    /// "none", "shortcut" or "sampled" RMS over the imperfection direction.
+    #[serde(default = "shortcut")]
+    pub robust: String,
+    #[serde(default = "one_u64")]
+    pub seed: u64,
+    /// Size of the space-filling global sample.
+    #[serde(default = "twenty_four")]
+    pub samples: u64,
+    /// Objective evaluations allowed per local refinement.
+    #[serde(default = "forty")]
+    pub local_evaluations: u64,
+    /// At most this many basins are refined.
+    #[serde(default = "six")]
+    pub max_basins: u64,
+    #[serde(rename = "variable")]
+    pub variables: Vec<RawVariable>,
+    #[serde(default)]
+    pub constraints: RawConstraints,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawVariable {
+    /// Dotted numeric problem key, e.g. "launcher.frequency_hz".
+    pub key: String,
+    pub min: f64,
+    pub max: f64,
+    /// Optional grid: the variable takes values min + k·step.
+    #[serde(default)]
+    pub step: Option<f64>,
+}
+
+#[derive(Deserialize, Debug, Clone, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RawConstraints {
+    #[serde(default)]
+    pub max_launcher_deflection_rad: Option<f64>,
+    #[serde(default)]
+    pub max_launcher_rate_radps: Option<f64>,
+    #[serde(default)]
+    pub min_eog_speed_mps: Option<f64>,
+    #[serde(default)]
+    pub max_tipoff_angle_rad: Option<f64>,
+    /// Largest torsional stiffness K = I_ref (2πf)² of any free launcher axis, N·m/rad.
+    #[serde(default)]
+    pub max_stiffness_nm_per_rad: Option<f64>,
+}
+
+fn angular() -> String {
+    "angular".into()
+}
+fn shortcut() -> String {
+    "shortcut".into()
+}
+fn one_u64() -> u64 {
+    1
+}
+fn twenty_four() -> u64 {
+    24
+}
+fn forty() -> u64 {
+    40
+}
+fn six() -> u64 {
+    6
 }
 
 #[derive(Deserialize, Debug, Clone)]

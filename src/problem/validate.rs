@@ -959,8 +959,13 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         robust,
         directions: an.directions as usize,
     };
+    let design = match &p.design {
+        Some(d) => Some(crate::optimize::design::DesignSpec::from_raw(d)?),
+        None => None,
+    };
     Ok(Problem {
         analysis,
+        design,
         name: p.name.unwrap_or_else(|| "unnamed".into()),
         description: p.description.unwrap_or_default(),
         system: System {

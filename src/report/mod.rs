@@ -2,5 +2,6 @@
 //! renamed into place, so a failed run never leaves a half-written output.
 pub mod atomic;
 pub mod plot;
+pub mod solve;
 pub mod sweep;
 pub mod trajectory;

@@ -124,6 +124,19 @@ pub struct Summary {
     pub rail: RailSummary,
     pub steps: usize,
     pub rhs_evals: usize,
+    /// Largest launcher excursions during the contact phases (at the integrator's accepted steps).
+    pub contact: ContactExtremes,
+}
+
+/// Largest excursions while the rocket is on the launcher (design constraints).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct ContactExtremes {
+    /// Largest |launcher joint angle| over all launcher axes, rad.
+    pub max_launcher_angle_rad: f64,
+    /// Largest |launcher joint rate|, rad/s.
+    pub max_launcher_rate_radps: f64,
+    /// Largest tilt of the rocket about its aft support during tip-off, rad.
+    pub max_tipoff_angle_rad: f64,
 }
 
 /// One recorded point of the trajectory.
@@ -260,7 +273,9 @@ impl Simulator {
                     let eog = probe.fly_contact(false)?.eog;
                     let v = eog.pose.velocity.norm();
                     let new_lead = 2.0 * PI * spin_hz / v;
-                    let done = (new_lead - lead).abs() <= 1e-12 * new_lead.abs().max(1e-300);
+                    // 1e-10 relative: well above the noise of event location at rtol 1e-12, far below
+                    // any spin accuracy that matters (1e-9 Hz at 14 Hz).
+                    let done = (new_lead - lead).abs() <= 1e-10 * new_lead.abs().max(1e-300);
                     lead = new_lead;
                     if done {
                         converged = true;
@@ -594,6 +609,7 @@ impl Simulator {
             },
             steps: contact.steps + free.steps,
             rhs_evals: contact.evals + free.evals,
+            contact: rec.extremes,
         };
         Ok(Trajectory {
             summary,
@@ -880,6 +896,7 @@ fn segmented<const N: usize, S: OdeSystem<N>>(
 struct Recorder {
     on: bool,
     samples: Vec<Sample>,
+    extremes: ContactExtremes,
 }
 
 impl Recorder {
@@ -887,10 +904,22 @@ impl Recorder {
         Recorder {
             on,
             samples: Vec::new(),
+            extremes: ContactExtremes::default(),
         }
     }
 
     fn contact(&mut self, sim: &Simulator, chain: &Chain, phase: Phase, t: f64, y: &ChainState) {
+        // Extremes are kept on every run (design constraints use them); samples only on request.
+        let lay = layout(&sim.system);
+        let x = &mut self.extremes;
+        for j in 0..lay.n_launcher {
+            x.max_launcher_angle_rad = x.max_launcher_angle_rad.max(y[j].abs());
+            x.max_launcher_rate_radps = x.max_launcher_rate_radps.max(y[MAX_JOINTS + j].abs());
+        }
+        if phase == Phase::TipOff {
+            let tilt = y[lay.tip[0]].hypot(y[lay.tip[1]]);
+            x.max_tipoff_angle_rad = x.max_tipoff_angle_rad.max(tilt);
+        }
         if !self.on {
             return;
         }

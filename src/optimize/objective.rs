@@ -1,0 +1,255 @@
+//! The design objective: the dispersion measure with the compliant launcher over the same
+//! measure with the rigid launcher (Cochran 1980 §4.1), optionally as an RMS over a uniform
+//! imperfection direction (DESIGN.md §1), plus the constraint values of a design.
+//!
+//! It owns a validated problem document and knows nothing of the search; the search sees only
+//! `evaluate(x)` on design vectors.
+
+use std::sync::Mutex;
+
+use serde::Serialize;
+
+use super::design::{DesignSpec, Variable};
+use crate::analysis::deviation::{Deviation, Measure};
+use crate::analysis::direction::{robust, rotated};
+use crate::model::system::System;
+use crate::problem::{ProblemDoc, Robust};
+use crate::sim::trajectory::{SimError, Simulator, Summary};
+
+/// Derived quantities of one design (its perturbed flight at the file's imperfection direction).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Derived {
+    pub max_launcher_deflection_rad: f64,
+    pub max_launcher_rate_radps: f64,
+    pub eog_speed_mps: f64,
+    pub max_tipoff_angle_rad: f64,
+    pub max_stiffness_nm_per_rad: f64,
+}
+
+/// One evaluated design.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Design-variable values (snapped to their grids).
+    pub x: Vec<f64>,
+    /// Measure with this launcher / measure with the rigid launcher.
+    pub ratio: f64,
+    pub measure: f64,
+    pub rigid_measure: f64,
+    /// Deviation at the file's imperfection direction.
+    pub deviation: Deviation,
+    /// Constraint values g ≤ 0, normalised by their limits (g = 0.1: 10% over the limit).
+    pub constraints: Vec<f64>,
+    pub derived: Derived,
+}
+
+impl Evaluation {
+    pub fn max_violation(&self) -> f64 {
+        self.constraints.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The ratio plus a quadratic penalty of the constraint violations (global and local stages).
+    pub fn penalised(&self) -> f64 {
+        self.ratio
+            + 10.0
+                * self
+                    .constraints
+                    .iter()
+                    .map(|g| g.max(0.0).powi(2))
+                    .sum::<f64>()
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ObjectiveError {
+    #[error("{0}")]
+    Setup(String),
+    #[error("design {x:?}: {source}")]
+    Flight { x: Vec<f64>, source: SimError },
+}
+
+pub struct Objective {
+    doc: ProblemDoc,
+    spec: DesignSpec,
+    base: Simulator,
+    /// Rigid-launcher measures by rigid system (the rigid baseline does not depend on the
+    /// launcher's frequencies or inertias, so most designs share one). Values are pure
+    /// functions of the key, so the cache cannot make results depend on thread timing.
+    rigid_cache: Mutex<Vec<(System, f64)>>,
+}
+
+impl Objective {
+    /// Check the design section against the document: every variable must be a numeric key
+    /// whose bounds are valid problem values.
+    pub fn new(doc: ProblemDoc) -> Result<Objective, ObjectiveError> {
+        let p = doc
+            .validate()
+            .map_err(|e| ObjectiveError::Setup(e.to_string()))?;
+        let spec = p.design.clone().ok_or_else(|| {
+            ObjectiveError::Setup(format!(
+                "{}: no [design] section (launchopt solve needs design variables)",
+                doc.source()
+            ))
+        })?;
+        for (i, v) in spec.variables.iter().enumerate() {
+            for (which, x) in [("min", v.min), ("max", v.max)] {
+                doc.with(&v.key, x)
+                    .and_then(|d| d.validate())
+                    .map_err(|e| {
+                        ObjectiveError::Setup(format!(
+                            "design.variable[{i}].{which}: {} = {x} is not a valid problem: {e}",
+                            v.key
+                        ))
+                    })?;
+            }
+        }
+        let base = Simulator::new(p.system).map_err(|e| ObjectiveError::Setup(e.to_string()))?;
+        Ok(Objective {
+            doc,
+            spec,
+            base,
+            rigid_cache: Mutex::new(Vec::new()),
+        })
+    }
+
+    pub fn spec(&self) -> &DesignSpec {
+        &self.spec
+    }
+
+    pub fn variables(&self) -> &[Variable] {
+        &self.spec.variables
+    }
+
+    pub fn doc(&self) -> &ProblemDoc {
+        &self.doc
+    }
+
+    /// The problem document with the design applied.
+    pub fn doc_at(&self, x: &[f64]) -> Result<ProblemDoc, String> {
+        let mut d = self.doc.clone();
+        for (v, &xi) in self.spec.variables.iter().zip(x) {
+            d.set(&v.key, v.snap(xi)).map_err(|e| e.to_string())?;
+        }
+        Ok(d)
+    }
+
+    /// The simulator of a design (the rail twist reused when the design does not change it).
+    pub fn simulator_at(&self, x: &[f64]) -> Result<Simulator, String> {
+        let sys = self
+            .doc_at(x)?
+            .validate()
+            .map_err(|e| e.to_string())?
+            .system;
+        if sys.nominal().rigid() == self.base.system().nominal().rigid() {
+            Ok(self.base.with_system(sys))
+        } else {
+            Simulator::new(sys).map_err(|e| e.to_string())
+        }
+    }
+
+    /// RMS (or single-direction value) of the measure for one simulator, and the summaries of
+    /// its nominal and file-direction perturbed flights.
+    fn measure_of(&self, sim: &Simulator) -> Result<(f64, Deviation, Summary), SimError> {
+        let m: Measure = self.spec.objective;
+        let nominal = sim.nominal().run(false)?.summary;
+        let perturbed = sim.run(false)?.summary;
+        let d0 = Deviation::between(&perturbed.end, &nominal.end);
+        let sq = |d: &Deviation| {
+            let v = m.vector(d);
+            v[0] * v[0] + v[1] * v[1]
+        };
+        let value = match self.spec.robust {
+            Robust::None => sq(&d0).sqrt(),
+            Robust::Shortcut => {
+                let mut sys = sim.system().clone();
+                sys.rocket.imperfection =
+                    rotated(&sys.rocket.imperfection, std::f64::consts::FRAC_PI_2);
+                let p90 = sim.with_system(sys).run(false)?.summary;
+                let d90 = Deviation::between(&p90.end, &nominal.end);
+                (0.5 * (sq(&d0) + sq(&d90))).sqrt()
+            }
+            Robust::Sampled => robust(sim, m, 16)?.sampled,
+        };
+        Ok((value, d0, perturbed))
+    }
+
+    fn rigid_measure(&self, sim: &Simulator) -> Result<f64, SimError> {
+        let key = sim.system().rigid();
+        if let Ok(cache) = self.rigid_cache.lock() {
+            if let Some((_, v)) = cache.iter().find(|(s, _)| *s == key) {
+                return Ok(*v);
+            }
+        }
+        let v = self.measure_of(&sim.rigid())?.0;
+        if let Ok(mut cache) = self.rigid_cache.lock() {
+            if !cache.iter().any(|(s, _)| *s == key) {
+                cache.push((key, v));
+            }
+        }
+        Ok(v)
+    }
+
+    /// Evaluate a design vector (values are snapped to the variables' grids and bounds).
+    pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation, ObjectiveError> {
+        let xs: Vec<f64> = self
+            .spec
+            .variables
+            .iter()
+            .zip(x)
+            .map(|(v, &xi)| v.snap(xi))
+            .collect();
+        let sim = self.simulator_at(&xs).map_err(ObjectiveError::Setup)?;
+        let fail = |source| ObjectiveError::Flight {
+            x: xs.clone(),
+            source,
+        };
+        let (measure, deviation, perturbed) = self.measure_of(&sim).map_err(fail)?;
+        let rigid_measure = self.rigid_measure(&sim).map_err(fail)?;
+        let stiffness = sim
+            .chain()
+            .joints
+            .iter()
+            .filter(|j| j.free && j.stiffness > 0.0)
+            .map(|j| j.stiffness)
+            .fold(0.0, f64::max);
+        let derived = Derived {
+            max_launcher_deflection_rad: perturbed.contact.max_launcher_angle_rad,
+            max_launcher_rate_radps: perturbed.contact.max_launcher_rate_radps,
+            eog_speed_mps: perturbed.eog.speed_mps,
+            max_tipoff_angle_rad: perturbed.contact.max_tipoff_angle_rad,
+            max_stiffness_nm_per_rad: stiffness,
+        };
+        let c = &self.spec.constraints;
+        let mut g = Vec::new();
+        let over = |value: f64, limit: f64| (value - limit) / limit;
+        if let Some(l) = c.max_launcher_deflection_rad {
+            g.push(over(derived.max_launcher_deflection_rad, l));
+        }
+        if let Some(l) = c.max_launcher_rate_radps {
+            g.push(over(derived.max_launcher_rate_radps, l));
+        }
+        if let Some(l) = c.min_eog_speed_mps {
+            g.push((l - derived.eog_speed_mps) / l);
+        }
+        if let Some(l) = c.max_tipoff_angle_rad {
+            g.push(over(derived.max_tipoff_angle_rad, l));
+        }
+        if let Some(l) = c.max_stiffness_nm_per_rad {
+            g.push(over(derived.max_stiffness_nm_per_rad, l));
+        }
+        let ratio = measure / rigid_measure;
+        if !ratio.is_finite() {
+            return Err(ObjectiveError::Setup(format!(
+                "design {xs:?}: the objective is not finite (rigid-launcher measure {rigid_measure}: a rocket with no imperfection has nothing to correct)"
+            )));
+        }
+        Ok(Evaluation {
+            x: xs,
+            ratio,
+            measure,
+            rigid_measure,
+            deviation,
+            constraints: g,
+            derived,
+        })
+    }
+}

@@ -1,0 +1,273 @@
+//! `launchopt solve` outputs: solve.json and a Markdown report with SVG figures, all written
+//! atomically into the output directory.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::atomic;
+use super::plot::{write_svg, Chart, Series};
+use crate::analysis::history::{deviation_history, launcher_history};
+use crate::optimize::ideal::IdealLaunch;
+use crate::optimize::objective::Objective;
+use crate::optimize::solve::SolveResult;
+
+#[derive(Serialize)]
+struct SolveJson<'a> {
+    problem: &'a str,
+    objective: &'a str,
+    robust: &'a str,
+    result: &'a SolveResult,
+    ideal_launch: Option<&'a IdealLaunch>,
+    slices: &'a [Slice],
+}
+
+/// The objective along one variable through the optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct Slice {
+    pub key: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+pub fn robust_name(r: crate::problem::Robust) -> &'static str {
+    match r {
+        crate::problem::Robust::None => "none",
+        crate::problem::Robust::Shortcut => "shortcut",
+        crate::problem::Robust::Sampled => "sampled",
+    }
+}
+
+pub fn to_json(
+    name: &str,
+    obj: &Objective,
+    r: &SolveResult,
+    ideal: Option<&IdealLaunch>,
+    slices: &[Slice],
+) -> Result<String, String> {
+    let j = SolveJson {
+        problem: name,
+        objective: obj.spec().objective.name(),
+        robust: robust_name(obj.spec().robust),
+        result: r,
+        ideal_launch: ideal,
+        slices,
+    };
+    serde_json::to_string_pretty(&j).map_err(|e| format!("cannot serialise the result: {e}"))
+}
+
+/// Write solve.json, solve.md and the figures into `dir` (created if needed).
+pub fn write_all(
+    dir: &Path,
+    name: &str,
+    obj: &Objective,
+    r: &SolveResult,
+    ideal: Option<&IdealLaunch>,
+    slices: &[Slice],
+) -> Result<Vec<String>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    let json = to_json(name, obj, r, ideal, slices)?;
+    let mut md = String::new();
+    let spec = obj.spec();
+    let _ = writeln!(md, "# launchopt solve — {name}\n");
+    if r.interrupted {
+        let _ = writeln!(
+            md,
+            "**Interrupted**: the result is the best found before the stop.\n"
+        );
+    }
+    let _ = writeln!(md, "Objective: `{}` ratio to the rigid launcher (robust over the imperfection direction: {}); {} evaluations (seed {}).\n", spec.objective.name(), robust_name(spec.robust), r.evaluations, spec.seed);
+    let _ = writeln!(
+        md,
+        "## Optimum\n\n| variable | value | bounds |\n|---|---|---|"
+    );
+    for (v, x) in spec.variables.iter().zip(&r.best.x) {
+        let _ = writeln!(md, "| `{}` | {} | [{}, {}] |", v.key, x, v.min, v.max);
+    }
+    let _ = writeln!(md, "\nRatio {:.4} (measure {:.4e} vs rigid {:.4e}); Δψ_w {:+.3e} rad, Δγ {:+.3e} rad, ΔY {:+.2} m, ΔZ {:+.2} m.\n", r.best.ratio, r.best.measure, r.best.rigid_measure, r.best.deviation.d_psi_w_rad, r.best.deviation.d_gamma_rad, r.best.deviation.d_y_m, r.best.deviation.d_z_m);
+    let _ = writeln!(md, "## Every distinct local optimum\n\n| # | design | ratio | max violation | start | evaluations |\n|---|---|---|---|---|---|");
+    for (i, o) in r.optima.iter().enumerate() {
+        let _ = writeln!(
+            md,
+            "| {} | {:?} | {:.4} | {:.3} | {:?} | {} |",
+            i + 1,
+            o.x,
+            o.ratio,
+            o.max_violation,
+            o.start,
+            o.evaluations
+        );
+    }
+    let _ = writeln!(md, "\n## Constraints at the optimum\n");
+    if r.constraint_names.is_empty() {
+        let _ = writeln!(md, "No constraints.\n");
+    } else {
+        let _ = writeln!(
+            md,
+            "| constraint | g (≤ 0 satisfied; 0 = active) |\n|---|---|"
+        );
+        for (n, g) in r.constraint_names.iter().zip(&r.best.constraints) {
+            let _ = writeln!(md, "| {n} | {g:+.4} |");
+        }
+        let _ = writeln!(md, "\nDerived: max launcher deflection {:.3e} rad, max launcher rate {:.3e} rad/s, EOG speed {:.2} m/s, max tip-off angle {:.3e} rad, max stiffness {:.3e} N·m/rad. SQP polish used: {}.\n", r.best.derived.max_launcher_deflection_rad, r.best.derived.max_launcher_rate_radps, r.best.derived.eog_speed_mps, r.best.derived.max_tipoff_angle_rad, r.best.derived.max_stiffness_nm_per_rad, r.sqp_used);
+    }
+    let _ = writeln!(
+        md,
+        "## Sensitivities at the optimum\n\n| variable | ∂ratio/∂x | × range |\n|---|---|---|"
+    );
+    for s in &r.sensitivities {
+        let _ = writeln!(
+            md,
+            "| `{}` | {:+.4e} | {:+.4} |",
+            s.key, s.d_ratio_dx, s.d_ratio_per_range
+        );
+    }
+    if let Some(il) = ideal {
+        let _ = writeln!(md, "\n## Ideal launch conditions (Cochran 1980 §2.4)\n\nRocket-only deviation to null: Δψ_w {:+.3e}, Δγ {:+.3e} rad. Smallest EOG state change that nulls it (clarabel QP on the linearised free-flight map), beside what this launcher delivers:\n", il.rigid_deviation[0], il.rigid_deviation[1]);
+        let _ = write!(md, "| input |");
+        for s in &il.solutions {
+            let _ = write!(md, " ideal ({}) |", s.allowed);
+        }
+        let _ = writeln!(md, " delivered |");
+        let _ = writeln!(md, "|---|{}---|", "---|".repeat(il.solutions.len()));
+        for i in 0..6 {
+            let _ = write!(md, "| {} |", il.inputs[i]);
+            for s in &il.solutions {
+                match s.delta {
+                    Some(d) => {
+                        let _ = write!(md, " {:+.4e} |", d[i]);
+                    }
+                    None => {
+                        let _ = write!(md, " infeasible |");
+                    }
+                }
+            }
+            let _ = writeln!(md, " {:+.4e} |", il.delivered[i]);
+        }
+        let _ = writeln!(md, "\nWith the delivered change the map predicts Δψ_w {:+.3e}, Δγ {:+.3e} rad (simulated {:+.3e}, {:+.3e}).\n", il.predicted[0], il.predicted[1], il.simulated[0], il.simulated[1]);
+    }
+
+    // Figures.
+    let conv = Chart {
+        title: "Convergence: best objective so far".into(),
+        x_label: "evaluation".into(),
+        y_label: "best penalised ratio".into(),
+        series: vec![Series {
+            name: "best so far".into(),
+            points: r
+                .history
+                .iter()
+                .enumerate()
+                .map(|(i, v)| ((i + 1) as f64, *v))
+                .collect(),
+        }],
+        hlines: vec![("rigid = 1".into(), 1.0)],
+        vlines: vec![],
+    };
+    write_svg(&dir.join("convergence.svg"), &conv)?;
+    written.push("convergence.svg".to_string());
+    let _ = writeln!(md, "## Figures\n\n![convergence](convergence.svg)\n");
+    for (i, s) in slices.iter().enumerate() {
+        let file = format!("slice_{i}.svg");
+        let c = Chart {
+            title: format!("Objective along {} through the optimum", s.key),
+            x_label: s.key.clone(),
+            y_label: "ratio".into(),
+            series: vec![Series {
+                name: "ratio".into(),
+                points: s.points.clone(),
+            }],
+            hlines: vec![("rigid = 1".into(), 1.0)],
+            vlines: vec![("optimum".into(), r.best.x[i])],
+        };
+        write_svg(&dir.join(&file), &c)?;
+        let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
+        written.push(file);
+    }
+    // Launcher response at the optimum vs rigid, and the flight-path deviation histories.
+    let sim = obj.simulator_at(&r.best.x)?;
+    let p = sim.run(true).map_err(|e| e.to_string())?;
+    let n = sim.nominal().run(true).map_err(|e| e.to_string())?;
+    let rp = sim.rigid().run(true).map_err(|e| e.to_string())?;
+    let rn = sim.rigid().nominal().run(true).map_err(|e| e.to_string())?;
+    let mut ls = Vec::new();
+    for key in p.summary.eog.launcher_rad.keys() {
+        ls.push(Series {
+            name: format!("{key} (optimum)"),
+            points: launcher_history(&p, &format!("{key}_rad")),
+        });
+        ls.push(Series {
+            name: format!("{key} (rigid)"),
+            points: launcher_history(&rp, &format!("{key}_rad")),
+        });
+    }
+    if ls.iter().any(|s| !s.points.is_empty()) {
+        let c = Chart {
+            title: "Launcher angles during detent and guidance".into(),
+            x_label: "t (s)".into(),
+            y_label: "angle (rad)".into(),
+            series: ls,
+            hlines: vec![],
+            vlines: vec![],
+        };
+        write_svg(&dir.join("launcher.svg"), &c)?;
+        let _ = writeln!(md, "![launcher response](launcher.svg)\n");
+        written.push("launcher.svg".to_string());
+    }
+    let h = deviation_history(&p, &n);
+    let hr = deviation_history(&rp, &rn);
+    let c = Chart {
+        title: "Flight-path angle deviations, optimum vs rigid launcher".into(),
+        x_label: "t (s)".into(),
+        y_label: "deviation (rad)".into(),
+        series: vec![
+            Series {
+                name: "Δψ_w optimum".into(),
+                points: h
+                    .t_s
+                    .iter()
+                    .copied()
+                    .zip(h.d_psi_w_rad.iter().copied())
+                    .collect(),
+            },
+            Series {
+                name: "Δγ optimum".into(),
+                points: h
+                    .t_s
+                    .iter()
+                    .copied()
+                    .zip(h.d_gamma_rad.iter().copied())
+                    .collect(),
+            },
+            Series {
+                name: "Δψ_w rigid".into(),
+                points: hr
+                    .t_s
+                    .iter()
+                    .copied()
+                    .zip(hr.d_psi_w_rad.iter().copied())
+                    .collect(),
+            },
+            Series {
+                name: "Δγ rigid".into(),
+                points: hr
+                    .t_s
+                    .iter()
+                    .copied()
+                    .zip(hr.d_gamma_rad.iter().copied())
+                    .collect(),
+            },
+        ],
+        hlines: vec![],
+        vlines: vec![],
+    };
+    write_svg(&dir.join("deviations.svg"), &c)?;
+    let _ = writeln!(md, "![deviations](deviations.svg)\n");
+    written.push("deviations.svg".to_string());
+    atomic::write(&dir.join("solve.json"), json.as_bytes()).map_err(|e| e.to_string())?;
+    written.push("solve.json".to_string());
+    atomic::write(&dir.join("solve.md"), md.as_bytes()).map_err(|e| e.to_string())?;
+    written.push("solve.md".to_string());
+    Ok(written)
+}

@@ -1,0 +1,185 @@
+//! `launchopt solve` (issue: the outer design optimiser).
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use assert_cmd::Command;
+use launchopt::analysis::deviation::Measure;
+use launchopt::analysis::sweep::{grid, sweep};
+use launchopt::optimize::objective::Objective;
+use launchopt::optimize::solve::{solve, Silent, SolveObserver};
+use launchopt::problem::{ProblemDoc, Robust};
+use launchopt::report::sweep::favourable_bands;
+
+fn doc(path: &str) -> ProblemDoc {
+    ProblemDoc::load(Path::new(path)).expect("bundled problem")
+}
+
+fn run(d: ProblemDoc) -> launchopt::optimize::solve::SolveResult {
+    let obj = Objective::new(d).expect("objective");
+    solve(&obj, &Silent, &AtomicBool::new(false)).expect("solve")
+}
+
+/// Every favourable basin of a dense (0.25 Hz) sweep is found within 0.5 Hz and 0.01 of the
+/// grid's minimum ratio (1% of the rigid-launcher value: the ψ_w ratio passes through zero in a
+/// band, so a relative 1% of a near-zero minimum would test the grid's luck, not the optimiser),
+/// with at most a third of the grid's evaluations.
+#[test]
+fn frequency_only_finds_every_favourable_basin() {
+    for path in [
+        "problems/cochran1980_solve_frequency.toml",
+        "problems/cochran1980_solve_le15hz.toml",
+        "problems/cochran1980_solve_tipoff.toml",
+    ] {
+        let d = doc(path);
+        let p = d.validate().unwrap();
+        let v = &p.design.as_ref().unwrap().variables[0];
+        let values = grid(v.min, v.max, 0.25).unwrap();
+        let s = sweep(&d, &v.key, &values, Measure::PsiW, Robust::None, 16, &|| {}).unwrap();
+        let bands = favourable_bands(&s);
+        assert!(
+            !bands.is_empty(),
+            "{path}: the sweep has no favourable band"
+        );
+        let r = run(d);
+        assert!(
+            r.evaluations * 3 <= values.len(),
+            "{path}: {} evaluations vs {} grid points",
+            r.evaluations,
+            values.len()
+        );
+        for b in &bands {
+            let hit = r
+                .optima
+                .iter()
+                .any(|o| (o.x[0] - b.best_value).abs() <= 0.5 && o.ratio <= b.best_ratio + 0.01);
+            assert!(hit, "{path}: basin {b:?} not among {:?}", r.optima);
+        }
+    }
+}
+
+/// On the closest configuration with the frequency limited to ≤ 15 Hz the optimum lies inside
+/// 4–8 Hz with ratio ≤ 0.5 (Cochran's low band).
+#[test]
+fn le15hz_optimum_is_in_the_low_band() {
+    let r = run(doc("problems/cochran1980_solve_le15hz.toml"));
+    assert!(
+        (4.0..=8.0).contains(&r.best.x[0]) && r.best.ratio <= 0.5,
+        "{:?} {}",
+        r.best.x,
+        r.best.ratio
+    );
+}
+
+/// Six variables: at least as good as the best frequency-only design with the same objective,
+/// every constraint satisfied, sensitivities reported for each variable.
+#[test]
+fn six_variables_beat_frequency_only() {
+    let all = doc("problems/cochran1980_solve_all.toml");
+    let r = run(all.clone());
+    assert_eq!(r.keys.len(), 6);
+    assert!(r.best.max_violation() <= 0.0, "{:?}", r.best.constraints);
+    assert_eq!(r.sensitivities.len(), 6);
+    // Frequency-only counterpart: same objective and constraints, one variable (both axes).
+    let mut f = all;
+    let mut var = toml::Table::new();
+    var.insert(
+        "key".into(),
+        toml::Value::String("launcher.frequency_hz".into()),
+    );
+    var.insert("min".into(), toml::Value::Float(2.0));
+    var.insert("max".into(), toml::Value::Float(20.0));
+    f.set_value(
+        "design.variable",
+        toml::Value::Array(vec![toml::Value::Table(var)]),
+    )
+    .unwrap();
+    let rf = run(f);
+    assert!(
+        r.best.ratio <= rf.best.ratio + 1e-9,
+        "6-variable {} vs frequency-only {}",
+        r.best.ratio,
+        rf.best.ratio
+    );
+}
+
+/// Same seed ⇒ byte-identical solve.json with 1 and 2 threads.
+#[test]
+fn deterministic_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("t{threads}"));
+        Command::cargo_bin("launchopt")
+            .unwrap()
+            .args([
+                "solve",
+                "problems/cochran1980_solve_frequency.toml",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        outs.push(std::fs::read(out.join("solve.json")).unwrap());
+    }
+    assert_eq!(outs[0], outs[1]);
+    let v: serde_json::Value = serde_json::from_slice(&outs[0]).unwrap();
+    assert!(v["result"]["best"]["ratio"].is_f64() && v["result"]["optima"].is_array());
+    assert!(v["ideal_launch"]["solutions"].is_array());
+}
+
+/// A stop request (Ctrl-C sets the same flag) ends the search cleanly with the best so far.
+#[test]
+fn stop_request_returns_best_so_far() {
+    struct StopAfter<'a>(&'a AtomicBool, usize);
+    impl SolveObserver for StopAfter<'_> {
+        fn evaluated(&self, count: usize, _best: f64) {
+            if count >= self.1 {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+    let stop = AtomicBool::new(false);
+    let obj = Objective::new(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    let r = solve(&obj, &StopAfter(&stop, 18), &stop).expect("a result despite the stop");
+    assert!(r.interrupted);
+    assert!(r.evaluations < 33, "{}", r.evaluations);
+    assert!(r.best.ratio.is_finite());
+}
+
+/// Bad design input: exit 2, the field named, nothing written.
+#[test]
+fn bad_design_input_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &str); 5] = [
+        ("no design section", ""),
+        ("bounds reversed", "[design]\n[[design.variable]]\nkey = \"launcher.frequency_hz\"\nmin = 50.0\nmax = 5.0\n"),
+        ("unknown key", "[design]\n[[design.variable]]\nkey = \"launcher.frequncy_hz\"\nmin = 5.0\nmax = 50.0\n"),
+        ("bound outside the problem's range", "[design]\n[[design.variable]]\nkey = \"launcher.frequency_hz\"\nmin = -5.0\nmax = 50.0\n"),
+        ("unknown objective", "[design]\nobjective = \"miss\"\n[[design.variable]]\nkey = \"launcher.frequency_hz\"\nmin = 5.0\nmax = 50.0\n"),
+    ];
+    for (name, extra) in cases {
+        let base = std::fs::canonicalize("problems/cochran1980_nontipoff_loaded.toml").unwrap();
+        let text = format!("base = {:?}\n{extra}", base.display().to_string());
+        let file = dir.path().join("p.toml");
+        std::fs::write(&file, text).unwrap();
+        let out = dir.path().join("out");
+        let o = Command::cargo_bin("launchopt")
+            .unwrap()
+            .arg("solve")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains("design") || err.contains("launcher.frequ"),
+            "{name}: {err}"
+        );
+        assert!(!out.exists(), "{name}: output written");
+    }
+}
