@@ -1,0 +1,33 @@
+//! The six-variable Cochran solve (issue target: < 60 s wall on 2 cores).
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use launchopt::optimize::objective::Objective;
+use launchopt::optimize::solve::{solve, Silent};
+use launchopt::problem::ProblemDoc;
+
+fn six_variables(c: &mut Criterion) {
+    let doc = ProblemDoc::load(Path::new("problems/cochran1980_solve_all.toml"))
+        .expect("bundled problem");
+    let mut g = c.benchmark_group("solve");
+    g.sample_size(10);
+    g.bench_function("cochran1980_solve_all_6_variables", |b| {
+        b.iter(|| {
+            let obj = Objective::new(doc.clone()).expect("objective");
+            solve(&obj, &Silent, &AtomicBool::new(false)).expect("solve")
+        })
+    });
+    let freq = ProblemDoc::load(Path::new("problems/cochran1980_solve_frequency.toml"))
+        .expect("bundled problem");
+    g.bench_function("cochran1980_solve_frequency_only", |b| {
+        b.iter(|| {
+            let obj = Objective::new(freq.clone()).expect("objective");
+            solve(&obj, &Silent, &AtomicBool::new(false)).expect("solve")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, six_variables);
+criterion_main!(benches);
