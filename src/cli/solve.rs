@@ -182,9 +182,12 @@ fn print_summary(name: &str, obj: &Objective, r: &SolveResult) {
         println!("    SQP polish used: {}", r.sqp_used);
     }
     if !r.sensitivities.is_empty() {
-        println!("  sensitivities at the optimum (ratio change across each range, first order):");
+        println!("  sensitivities at the optimum (ratio change for ±2% of each range, up / down):");
         for s in &r.sensitivities {
-            println!("    {:<40} {:+.4}", s.key, s.d_ratio_per_range);
+            println!(
+                "    {:<40} {:+.4} / {:+.4}",
+                s.key, s.ratio_change_up, s.ratio_change_down
+            );
         }
     }
 }

@@ -47,6 +47,10 @@ pub struct Sensitivity {
     /// The same times the variable's range: the ratio change across the whole range, to first
     /// order — comparable across variables.
     pub d_ratio_per_range: f64,
+    /// Ratio change for a step of +2% / −2% of the range (or one grid step): at a minimum both
+    /// are ≥ 0, and their size says how sharply the design is tuned in this variable.
+    pub ratio_change_up: f64,
+    pub ratio_change_down: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -487,6 +491,8 @@ pub fn solve(
                 key: v.key.clone(),
                 d_ratio_dx: d,
                 d_ratio_per_range: d * (v.max - v.min),
+                ratio_change_up: pair[0].ratio - best.ratio,
+                ratio_change_down: pair[1].ratio - best.ratio,
             });
         }
     }
