@@ -114,13 +114,13 @@ pub fn write_all(
     }
     let _ = writeln!(
         md,
-        "## Sensitivities at the optimum\n\n| variable | ∂ratio/∂x | × range |\n|---|---|---|"
+        "## Sensitivities at the optimum\n\nRatio change for a step of ±2% of each range (or one grid step); at a minimum both are ≥ 0 and their size ranks how sharply the design is tuned in each variable. The central-difference slope is also given (at a kink-shaped minimum of a norm it measures asymmetry, not steepness).\n\n| variable | Δratio (+) | Δratio (−) | ∂ratio/∂x | × range |\n|---|---|---|---|---|"
     );
     for s in &r.sensitivities {
         let _ = writeln!(
             md,
-            "| `{}` | {:+.4e} | {:+.4} |",
-            s.key, s.d_ratio_dx, s.d_ratio_per_range
+            "| `{}` | {:+.4} | {:+.4} | {:+.4e} | {:+.4} |",
+            s.key, s.ratio_change_up, s.ratio_change_down, s.d_ratio_dx, s.d_ratio_per_range
         );
     }
     if let Some(il) = ideal {
