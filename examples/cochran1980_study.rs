@@ -403,6 +403,25 @@ fn run() -> Res<()> {
     let st = summarise(&s_tip);
     let stc = summarise(&s_tip_closest);
     let _ = writeln!(md, "Tip-off favourable bands: unloaded basis {}; loaded basis {}. Cochran: \"passive control at high frequency is weaker; the low band near 6 Hz gives the larger reduction\".\n", st.bands, stc.bands);
+    let _ = writeln!(md, "Sensitivity to the reconstructed tip-off pivot P (the aft support; not given in the report):\n\n| P (m from nose) | basis | rigid ΔY (m) | rigid ΔZ (m) | rigid Δψ_w (1e-3) | favourable bands |\n|---|---|---|---|---|---|");
+    for p_nose in [1.1, 1.3048, 1.6, 2.0] {
+        for (basis, edits) in [("unloaded", vec![]), ("loaded", loaded_edit.clone())] {
+            let mut e = edits.clone();
+            e.push(("launcher.tipoff_pivot_from_nose_m", num(p_nose)));
+            let d = apply(&tip, &e)?;
+            let s = freq_sweep(&d, 2.0, 50.0, 0.5, Measure::PsiW)?;
+            let b = summarise(&s);
+            let _ = writeln!(
+                md,
+                "| {p_nose} | {basis} | {:.2} | {:.2} | {:.2} | {} |",
+                b.rigid.d_y_m,
+                b.rigid.d_z_m,
+                b.rigid.d_psi_w_rad * 1e3,
+                b.bands
+            );
+        }
+    }
+    let _ = writeln!(md);
 
     // ---------------------------------------------------------------- direction (Figs. 18-19)
     let _ = writeln!(
