@@ -150,3 +150,25 @@ fn direction_shortcut_agrees_with_sampling() {
         }
     }
 }
+
+/// The linearised split is consistent: rocket-only + launcher contribution (J·Δs, with the
+/// launcher motion the nominal rocket also causes removed) predicts the simulated deviation.
+#[test]
+fn linear_split_predicts_the_simulated_deviation() {
+    use launchopt::analysis::linear::{explain, launch_map};
+    for (path, f) in [
+        ("problems/cochran1980_nontipoff_loaded.toml", 5.0),
+        ("problems/cochran1980_nontipoff.toml", 36.0),
+    ] {
+        let d = doc(path).with("launcher.frequency_hz", f).unwrap();
+        let sim = Simulator::new(d.validate().unwrap().system).unwrap();
+        let ex = explain(&sim, &launch_map(&sim).unwrap()).unwrap();
+        let scale = ex.rigid[3].hypot(ex.rigid[4]);
+        for i in [3, 4] {
+            assert!(
+                (ex.predicted[i] - ex.simulated[i]).abs() < 0.02 * scale,
+                "{path} {f} Hz, output {i}: {ex:?}"
+            );
+        }
+    }
+}

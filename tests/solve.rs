@@ -183,3 +183,76 @@ fn bad_design_input_is_rejected() {
         assert!(!out.exists(), "{name}: output written");
     }
 }
+
+/// A stop request at any point of the run returns the best so far, never an error.
+#[test]
+fn stop_at_any_point_returns_a_result() {
+    struct StopAfter<'a>(&'a AtomicBool, usize);
+    impl SolveObserver for StopAfter<'_> {
+        fn evaluated(&self, count: usize, _best: f64) {
+            if count >= self.1 {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+    let obj = Objective::new(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    for n in [17, 20, 22, 24, 25] {
+        let stop = AtomicBool::new(false);
+        let r = solve(&obj, &StopAfter(&stop, n), &stop);
+        let r = r.unwrap_or_else(|e| panic!("stop after {n}: {e}"));
+        assert!(r.best.ratio.is_finite(), "stop after {n}");
+        // The reported best is the best evaluation of the run.
+        let logged_min = r.history.last().copied().unwrap_or(f64::INFINITY);
+        assert!(
+            r.best.penalised() <= logged_min + 1e-12,
+            "stop after {n}: {} vs {logged_min}",
+            r.best.penalised()
+        );
+    }
+}
+
+/// --seed sets the design seed (an integer key) and a different seed still finds the band.
+#[test]
+fn seed_flag_works() {
+    let o = Command::cargo_bin("launchopt")
+        .unwrap()
+        .args([
+            "solve",
+            "problems/cochran1980_solve_le15hz.toml",
+            "--seed",
+            "7",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("launcher.frequency_hz"), "{text}");
+}
+
+/// A design variable the model ignores is rejected with the field named.
+#[test]
+fn a_variable_with_no_effect_is_rejected() {
+    let mut d = doc("problems/cochran1980_solve_frequency.toml");
+    d.set_value(
+        "launcher.free_axes",
+        toml::Value::Array(vec![toml::Value::String("pitch".into())]),
+    )
+    .unwrap();
+    let mut var = toml::Table::new();
+    var.insert(
+        "key".into(),
+        toml::Value::String("launcher.frequency_yaw_hz".into()),
+    );
+    var.insert("min".into(), toml::Value::Float(2.0));
+    var.insert("max".into(), toml::Value::Float(20.0));
+    d.set_value(
+        "design.variable",
+        toml::Value::Array(vec![toml::Value::Table(var)]),
+    )
+    .unwrap();
+    let err = Objective::new(d).err().expect("rejected").to_string();
+    assert!(
+        err.contains("design.variable[0].key") && err.contains("frequency_yaw_hz"),
+        "{err}"
+    );
+}

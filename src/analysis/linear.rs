@@ -118,7 +118,8 @@ pub fn launch_map(sim: &Simulator) -> Result<LaunchMap, SimError> {
 /// A compliant launcher's deviation explained through the map.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Explanation {
-    /// Launch conditions of the compliant launcher relative to the rigid one.
+    /// Launch conditions of the compliant launcher relative to the rigid one, imperfect rocket
+    /// minus the same for the nominal rocket (the part the imperfection causes).
     pub eog_change: [f64; 6],
     /// Rigid-launcher ("rocket-only") deviation.
     pub rigid: [f64; 5],
@@ -136,8 +137,19 @@ pub fn explain(sim: &Simulator, map: &LaunchMap) -> Result<Explanation, SimError
         sim.system().launch.elevation_rad,
         sim.system().launch.azimuth_rad,
     );
-    let eog = sim.eog_state()?;
-    let ds = difference(&eog, &map.reference, &l0);
+    // The deviation is perturbed − nominal on the same launcher, and the launcher moves under
+    // the nominal rocket too (gravity, thrust build-up); that common motion cancels. So the
+    // launch-condition change that matters is the launcher's *imperfection-induced* one:
+    //   d_compliant ≈ d_rigid + J·[(s_cp − s_rp) − (s_cn − s_rn)].
+    let cp = sim.eog_state()?;
+    let cn = sim.nominal().eog_state()?;
+    let rn = sim.nominal().rigid().eog_state()?;
+    let dp = difference(&cp, &map.reference, &l0);
+    let dn = difference(&cn, &rn, &l0);
+    let mut ds = [0.0; 6];
+    for j in 0..6 {
+        ds[j] = dp[j] - dn[j];
+    }
     let rigid = as_vec(&super::deviation::deviation(&sim.rigid())?);
     let simulated = as_vec(&super::deviation::deviation(sim)?);
     let part = |cols: &[usize]| {

@@ -8,31 +8,8 @@ use serde::Serialize;
 
 use super::deviation::{deviation, Deviation, Measure};
 use super::direction::{robust as sampled_rms, shortcut_rms};
-use crate::model::launcher::LauncherModel;
-use crate::model::system::System;
 use crate::problem::{ProblemDoc, ProblemError, Robust};
 use crate::sim::trajectory::{SimError, Simulator};
-
-/// `sys` with its launcher locked, and with the spring of every locked axis (frequency, damping
-/// ratio, reference inertia — no flight reads them: locked joints stay at zero, and springs act
-/// only on free joints) cleared. Two systems with equal keys fly bit-identical rigid-launcher
-/// trajectories and resolve the same rail, so a sweep over a launcher spring reuses the baseline
-/// instead of re-solving the rail and re-flying the rigid launcher at every point.
-fn rigid_key(sys: &System) -> System {
-    let mut s = sys.rigid();
-    match &mut s.launcher {
-        LauncherModel::Pivot(p) => {
-            for axis in [&mut p.pitch, &mut p.yaw] {
-                if !axis.free {
-                    axis.frequency_hz = 0.0;
-                    axis.damping_ratio = 0.0;
-                    axis.reference_inertia_kgm2 = 0.0;
-                }
-            }
-        }
-    }
-    s
-}
 
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
@@ -129,8 +106,8 @@ pub fn sweep(
                 .map(|p| p.system)
         })
         .collect::<Result<_, _>>()?;
-    let base_rail_ref = rigid_key(&base.system().nominal());
-    let base_rigid_sys = rigid_key(base.system());
+    let base_rail_ref = base.system().nominal().rigid();
+    let base_rigid_sys = base.system().rigid();
     let points = values
         .par_iter()
         .zip(systems.par_iter())
@@ -142,13 +119,13 @@ pub fn sweep(
             };
             // The rail is solved on the nominal rocket and rigid launcher: reuse it when the
             // swept key does not touch either (e.g. a launcher frequency).
-            let sim = if rigid_key(&sys.nominal()) == base_rail_ref {
+            let sim = if sys.nominal().rigid() == base_rail_ref {
                 base.with_system(sys.clone())
             } else {
                 Simulator::new(sys.clone()).map_err(fail)?
             };
             let compliant = deviation(&sim).map_err(fail)?;
-            let (rigid, rigid_rms) = if rigid_key(sys) == base_rigid_sys {
+            let (rigid, rigid_rms) = if sys.rigid() == base_rigid_sys {
                 (base_rigid, base_rigid_rms)
             } else {
                 (
@@ -204,9 +181,10 @@ mod tests {
         assert!(grid(0.0, f64::NAN, 0.1).is_err());
     }
 
-    /// The assumption behind [`rigid_key`]: the locked launcher's springs never enter a flight,
-    /// so the rail and the rigid-launcher deviation of a freshly built simulator are bit-identical
-    /// whatever the (locked) frequency and damping.
+    /// The reuse of the rail and of the rigid baseline above relies on `System::rigid()` not
+    /// depending on the launcher's springs (a locked axis carries no spring data) and on the
+    /// springs of a locked launcher never entering a flight: a freshly built simulator's
+    /// rigid-launcher deviation is then bit-identical whatever the frequency or damping.
     #[test]
     fn locked_springs_do_not_change_the_rigid_launcher() {
         let path = concat!(
@@ -222,7 +200,7 @@ mod tests {
             ("launcher.damping_ratio", 0.35),
         ] {
             let sys = doc.with(key, v).unwrap().validate().unwrap().system;
-            assert_eq!(rigid_key(&sys), rigid_key(base.system()), "{key} = {v}");
+            assert_eq!(sys.rigid(), base.system().rigid(), "{key} = {v}");
             let fresh = Simulator::new(sys).unwrap();
             assert_eq!(
                 deviation(&fresh.rigid()).unwrap(),
@@ -237,10 +215,10 @@ mod tests {
             .validate()
             .unwrap()
             .system;
-        assert_ne!(rigid_key(&sys), rigid_key(base.system()));
+        assert_ne!(sys.rigid(), base.system().rigid());
         assert_eq!(
-            rigid_key(&sys.nominal()),
-            rigid_key(&base.system().nominal()),
+            sys.nominal().rigid(),
+            base.system().nominal().rigid(),
             "the nominal rocket (and so the rail) does not depend on the misalignment"
         );
     }

@@ -39,7 +39,9 @@ pub fn run(
         doc.set(&k, v).map_err(|e| Failure::input(e.to_string()))?;
     }
     if let Some(s) = seed {
-        doc.set("design.seed", s as f64)
+        let v = i64::try_from(s)
+            .map_err(|_| Failure::input(format!("--seed {s}: at most {}", i64::MAX)))?;
+        doc.set_value("design.seed", toml::Value::Integer(v))
             .map_err(|e| Failure::input(e.to_string()))?;
     }
     let name = doc
@@ -73,7 +75,13 @@ pub fn run(
     let ideal = if result.interrupted {
         None
     } else {
-        ideal_launch(&best_sim).ok()
+        match ideal_launch(&best_sim) {
+            Ok(il) => Some(il),
+            Err(e) => {
+                eprintln!("warning: ideal launch conditions not computed: {e}");
+                None
+            }
+        }
     };
     if let Some(il) = &ideal {
         println!("\n  ideal launch conditions (smallest EOG change nulling Δψ_w = {:+.3e}, Δγ = {:+.3e} rad):", il.rigid_deviation[0], il.rigid_deviation[1]);

@@ -16,7 +16,8 @@ use crate::model::system::System;
 use crate::problem::{ProblemDoc, Robust};
 use crate::sim::trajectory::{SimError, Simulator, Summary};
 
-/// Derived quantities of one design (its perturbed flight at the file's imperfection direction).
+/// Derived quantities of one design: the worst case over the flights its objective flies
+/// (nominal, and the imperfect rocket at β = 0 and, when robust, β = π/2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Derived {
     pub max_launcher_deflection_rad: f64,
@@ -40,22 +41,47 @@ pub struct Evaluation {
     /// Constraint values g ≤ 0, normalised by their limits (g = 0.1: 10% over the limit).
     pub constraints: Vec<f64>,
     pub derived: Derived,
+    /// Why the design could not be flown (then ratio is +∞: the search treats it as infeasible).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 impl Evaluation {
+    /// A design that could not be evaluated (invalid combination of values, a flight that
+    /// failed): infinitely bad, with the reason kept for the report.
+    pub fn failed(x: Vec<f64>, n_constraints: usize, reason: String) -> Evaluation {
+        Evaluation {
+            x,
+            ratio: f64::INFINITY,
+            measure: f64::NAN,
+            rigid_measure: f64::NAN,
+            deviation: Deviation::default(),
+            constraints: vec![f64::INFINITY; n_constraints],
+            derived: Derived {
+                max_launcher_deflection_rad: f64::NAN,
+                max_launcher_rate_radps: f64::NAN,
+                eog_speed_mps: f64::NAN,
+                max_tipoff_angle_rad: f64::NAN,
+                max_stiffness_nm_per_rad: f64::NAN,
+            },
+            failure: Some(reason),
+        }
+    }
+
     pub fn max_violation(&self) -> f64 {
         self.constraints.iter().copied().fold(0.0, f64::max)
     }
 
-    /// The ratio plus a quadratic penalty of the constraint violations (global and local stages).
+    /// The ratio plus a penalty of the constraint violations (global and local stages).
     pub fn penalised(&self) -> f64 {
+        // An exact-penalty term (10 per unit of normalised violation) plus a quadratic one: a 1%
+        // violation costs 0.11 in ratio units, enough to keep the search feasible.
         self.ratio
-            + 10.0
-                * self
-                    .constraints
-                    .iter()
-                    .map(|g| g.max(0.0).powi(2))
-                    .sum::<f64>()
+            + self
+                .constraints
+                .iter()
+                .map(|g| 10.0 * g.max(0.0) + 100.0 * g.max(0.0).powi(2))
+                .sum::<f64>()
     }
 }
 
@@ -75,6 +101,8 @@ pub struct Objective {
     /// launcher's frequencies or inertias, so most designs share one). Values are pure
     /// functions of the key, so the cache cannot make results depend on thread timing.
     rigid_cache: Mutex<Vec<(System, f64)>>,
+    /// Directions for a sampled robust measure (`[analysis] directions`).
+    directions: usize,
 }
 
 impl Objective {
@@ -91,8 +119,10 @@ impl Objective {
             ))
         })?;
         for (i, v) in spec.variables.iter().enumerate() {
+            let mut systems = Vec::new();
             for (which, x) in [("min", v.min), ("max", v.max)] {
-                doc.with(&v.key, x)
+                let q = doc
+                    .with(&v.key, x)
                     .and_then(|d| d.validate())
                     .map_err(|e| {
                         ObjectiveError::Setup(format!(
@@ -100,6 +130,15 @@ impl Objective {
                             v.key
                         ))
                     })?;
+                systems.push(q.system);
+            }
+            // A key the model ignores (the frequency of a locked axis, a shared key overridden
+            // by per-axis keys) would make a flat, meaningless design variable.
+            if systems[0] == systems[1] {
+                return Err(ObjectiveError::Setup(format!(
+                    "design.variable[{i}].key: '{}' does not change the system between its bounds (a locked axis, or a shared key overridden by per-axis keys?)",
+                    v.key
+                )));
             }
         }
         let base = Simulator::new(p.system).map_err(|e| ObjectiveError::Setup(e.to_string()))?;
@@ -108,6 +147,7 @@ impl Objective {
             spec,
             base,
             rigid_cache: Mutex::new(Vec::new()),
+            directions: p.analysis.directions,
         })
     }
 
@@ -148,7 +188,10 @@ impl Objective {
 
     /// RMS (or single-direction value) of the measure for one simulator, and the summaries of
     /// its nominal and file-direction perturbed flights.
-    fn measure_of(&self, sim: &Simulator) -> Result<(f64, Deviation, Summary), SimError> {
+    /// The measure (RMS over the imperfection direction when robust), the deviation at the
+    /// file's direction, and the summaries of every flight flown for it — the constraints take
+    /// the worst case over all of them (the nominal rocket moves the launcher too).
+    fn measure_of(&self, sim: &Simulator) -> Result<(f64, Deviation, Vec<Summary>), SimError> {
         let m: Measure = self.spec.objective;
         let nominal = sim.nominal().run(false)?.summary;
         let perturbed = sim.run(false)?.summary;
@@ -157,19 +200,23 @@ impl Objective {
             let v = m.vector(d);
             v[0] * v[0] + v[1] * v[1]
         };
+        let mut flights = vec![nominal.clone(), perturbed];
         let value = match self.spec.robust {
             Robust::None => sq(&d0).sqrt(),
-            Robust::Shortcut => {
+            Robust::Shortcut | Robust::Sampled => {
                 let mut sys = sim.system().clone();
                 sys.rocket.imperfection =
                     rotated(&sys.rocket.imperfection, std::f64::consts::FRAC_PI_2);
                 let p90 = sim.with_system(sys).run(false)?.summary;
                 let d90 = Deviation::between(&p90.end, &nominal.end);
-                (0.5 * (sq(&d0) + sq(&d90))).sqrt()
+                flights.push(p90);
+                match self.spec.robust {
+                    Robust::Sampled => robust(sim, m, self.directions)?.sampled,
+                    _ => (0.5 * (sq(&d0) + sq(&d90))).sqrt(),
+                }
             }
-            Robust::Sampled => robust(sim, m, 16)?.sampled,
         };
-        Ok((value, d0, perturbed))
+        Ok((value, d0, flights))
     }
 
     fn rigid_measure(&self, sim: &Simulator) -> Result<f64, SimError> {
@@ -202,7 +249,8 @@ impl Objective {
             x: xs.clone(),
             source,
         };
-        let (measure, deviation, perturbed) = self.measure_of(&sim).map_err(fail)?;
+        let (measure, deviation, flights) = self.measure_of(&sim).map_err(fail)?;
+        let worst = |f: &dyn Fn(&Summary) -> f64| flights.iter().map(f).fold(0.0, f64::max);
         let rigid_measure = self.rigid_measure(&sim).map_err(fail)?;
         let stiffness = sim
             .chain()
@@ -212,10 +260,13 @@ impl Objective {
             .map(|j| j.stiffness)
             .fold(0.0, f64::max);
         let derived = Derived {
-            max_launcher_deflection_rad: perturbed.contact.max_launcher_angle_rad,
-            max_launcher_rate_radps: perturbed.contact.max_launcher_rate_radps,
-            eog_speed_mps: perturbed.eog.speed_mps,
-            max_tipoff_angle_rad: perturbed.contact.max_tipoff_angle_rad,
+            max_launcher_deflection_rad: worst(&|s| s.contact.max_launcher_angle_rad),
+            max_launcher_rate_radps: worst(&|s| s.contact.max_launcher_rate_radps),
+            eog_speed_mps: flights
+                .iter()
+                .map(|s| s.eog.speed_mps)
+                .fold(f64::INFINITY, f64::min),
+            max_tipoff_angle_rad: worst(&|s| s.contact.max_tipoff_angle_rad),
             max_stiffness_nm_per_rad: stiffness,
         };
         let c = &self.spec.constraints;
@@ -250,6 +301,7 @@ impl Objective {
             deviation,
             constraints: g,
             derived,
+            failure: None,
         })
     }
 }

@@ -112,10 +112,12 @@ impl Evaluator<'_> {
                 {
                     return Ok((e, false));
                 }
-                self.objective
-                    .evaluate(x)
-                    .map(|e| (e, true))
-                    .map_err(|e| e.to_string())
+                // A design that cannot be flown is infeasible, not the end of the search.
+                let n_g = self.objective.spec().constraints.count();
+                Ok(match self.objective.evaluate(x) {
+                    Ok(e) => (e, true),
+                    Err(e) => (Evaluation::failed(x.clone(), n_g, e.to_string()), true),
+                })
             })
             .collect();
         let mut out = Vec::with_capacity(results.len());
@@ -154,7 +156,11 @@ impl Evaluator<'_> {
         {
             return Ok(e);
         }
-        self.objective.evaluate(&x).map_err(|e| e.to_string())
+        let n_g = self.objective.spec().constraints.count();
+        Ok(match self.objective.evaluate(&x) {
+            Ok(e) => e,
+            Err(e) => Evaluation::failed(x.clone(), n_g, e.to_string()),
+        })
     }
 
     fn count(&self) -> usize {
@@ -235,6 +241,16 @@ pub fn solve(
         }
         Err(e) => return Err(e),
     };
+    if let Some(reason) = samples
+        .iter()
+        .all(|e| e.failure.is_some())
+        .then(|| samples[0].failure.clone())
+        .flatten()
+    {
+        return Err(format!(
+            "no design of the global sample could be evaluated; the first failed with: {reason}"
+        ));
+    }
 
     // Basins: walk the samples best first; a sample starts a new basin when the hill–valley
     // test (objective at the midpoint higher than at both ends) separates it from every basin
@@ -309,10 +325,10 @@ pub fn solve(
             interrupted = true;
             break;
         }
-        // Basins where the launcher does not help (ratio ≥ 1) are reported as sampled, not
+        // Basins where the launcher does not help (ratio ≥ 1, constraints aside) are reported as sampled, not
         // refined: the evaluations go to the basins a designer can use. The best basin is
         // always refined.
-        if k > 0 && samples[s].penalised() >= 1.0 {
+        if k > 0 && samples[s].ratio >= 1.0 {
             optima.push(LocalOptimum {
                 x: samples[s].x.clone(),
                 ratio: samples[s].ratio,
@@ -362,7 +378,7 @@ pub fn solve(
                         .flatten()
                     {
                         if (end - u0).abs() > 0.0 {
-                            let fe = g(end)?;
+                            let fe = ev.settle(&unit_to_x(objective, &[end]))?.penalised();
                             r.evaluations += 1;
                             if fe < r.f {
                                 r.f = fe;
@@ -451,7 +467,7 @@ pub fn solve(
         match sqp(&nlp, &best.x, &lower, &upper, &settings) {
             Ok(r) => {
                 sqp_used = true;
-                let e = ev.one(&r.x)?;
+                let e = ev.settle(&r.x)?;
                 if e.max_violation() <= best.max_violation().max(1e-6)
                     && e.penalised() <= best.penalised()
                 {
@@ -479,7 +495,8 @@ pub fn solve(
             let pair = ev.batch(&[xp.clone(), xm.clone()]);
             let pair = match pair {
                 Ok(p) => p,
-                Err(_) => break,
+                Err(_) if stop.load(Ordering::Relaxed) => break,
+                Err(e) => return Err(e),
             };
             let dx = pair[0].x[i] - pair[1].x[i];
             let d = if dx != 0.0 {
@@ -498,6 +515,35 @@ pub fn solve(
     }
 
     let log = ev.log.lock().map_err(|_| "log poisoned")?.clone();
+    // The reported design is the best evaluation of the whole run: after an interrupt that may
+    // be a half-finished refinement, and a sensitivity probe can land lower than the refined
+    // optimum (the refinement stopped on its budget or tolerance).
+    let feasible_first = |a: &Evaluation, b: &Evaluation| {
+        (a.max_violation() > 1e-9)
+            .cmp(&(b.max_violation() > 1e-9))
+            .then(a.penalised().total_cmp(&b.penalised()))
+    };
+    let mut improved_after_refinement = false;
+    if let Some(e) = log.iter().min_by(|a, b| feasible_first(a, b)) {
+        if feasible_first(e, &best) == std::cmp::Ordering::Less {
+            best = e.clone();
+            improved_after_refinement = true;
+        }
+    }
+    // Keep the optima list consistent with the reported best.
+    if let Some(first) = distinct.first_mut() {
+        if dist(
+            &x_to_unit(objective, &first.x),
+            &x_to_unit(objective, &best.x),
+        ) <= 0.02
+            || improved_after_refinement
+        {
+            first.x = best.x.clone();
+            first.ratio = best.ratio;
+            first.penalised = best.penalised();
+            first.max_violation = best.max_violation();
+        }
+    }
     let mut history = Vec::with_capacity(log.len());
     let mut b = f64::INFINITY;
     for e in &log {

@@ -152,6 +152,11 @@ impl ProblemDoc {
         }
         let leaf = parts[parts.len() - 1];
         match table.get(leaf) {
+            // A count stays an integer when the new value is whole.
+            Some(toml::Value::Integer(_)) if x.fract() == 0.0 && x.abs() < 9.0e15 => {
+                table.insert(leaf.to_string(), toml::Value::Integer(x as i64));
+                Ok(())
+            }
             None | Some(toml::Value::Float(_)) | Some(toml::Value::Integer(_)) => {
                 table.insert(leaf.to_string(), toml::Value::Float(x));
                 Ok(())

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::atomic;
-use super::plot::{write_svg, Chart, Series};
+use super::plot::{svg, Chart, Series};
 use crate::analysis::history::{deviation_history, launcher_history};
 use crate::optimize::ideal::IdealLaunch;
 use crate::optimize::objective::Objective;
@@ -65,7 +65,6 @@ pub fn write_all(
     ideal: Option<&IdealLaunch>,
     slices: &[Slice],
 ) -> Result<Vec<String>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let mut written = Vec::new();
     let json = to_json(name, obj, r, ideal, slices)?;
     let mut md = String::new();
@@ -165,8 +164,7 @@ pub fn write_all(
         hlines: vec![("rigid = 1".into(), 1.0)],
         vlines: vec![],
     };
-    write_svg(&dir.join("convergence.svg"), &conv)?;
-    written.push("convergence.svg".to_string());
+    let mut files: Vec<(String, String)> = vec![("convergence.svg".to_string(), svg(&conv)?)];
     let _ = writeln!(md, "## Figures\n\n![convergence](convergence.svg)\n");
     for (i, s) in slices.iter().enumerate() {
         let file = format!("slice_{i}.svg");
@@ -181,9 +179,8 @@ pub fn write_all(
             hlines: vec![("rigid = 1".into(), 1.0)],
             vlines: vec![("optimum".into(), r.best.x[i])],
         };
-        write_svg(&dir.join(&file), &c)?;
+        files.push((file.clone(), svg(&c)?));
         let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
-        written.push(file);
     }
     // Launcher response at the optimum vs rigid, and the flight-path deviation histories.
     let sim = obj.simulator_at(&r.best.x)?;
@@ -211,9 +208,8 @@ pub fn write_all(
             hlines: vec![],
             vlines: vec![],
         };
-        write_svg(&dir.join("launcher.svg"), &c)?;
+        files.push(("launcher.svg".to_string(), svg(&c)?));
         let _ = writeln!(md, "![launcher response](launcher.svg)\n");
-        written.push("launcher.svg".to_string());
     }
     let h = deviation_history(&p, &n);
     let hr = deviation_history(&rp, &rn);
@@ -262,12 +258,27 @@ pub fn write_all(
         hlines: vec![],
         vlines: vec![],
     };
-    write_svg(&dir.join("deviations.svg"), &c)?;
-    let _ = writeln!(md, "![deviations](deviations.svg)\n");
-    written.push("deviations.svg".to_string());
-    atomic::write(&dir.join("solve.json"), json.as_bytes()).map_err(|e| e.to_string())?;
-    written.push("solve.json".to_string());
-    atomic::write(&dir.join("solve.md"), md.as_bytes()).map_err(|e| e.to_string())?;
-    written.push("solve.md".to_string());
+    files.push(("deviations.svg".to_string(), svg(&c)?));
+    files.push(("solve.json".to_string(), json));
+    files.push(("solve.md".to_string(), md));
+    // Everything is computed before anything is written: a failure above leaves the directory
+    // as it was. Figures of an earlier run that this run does not produce are removed so the
+    // directory never mixes two runs.
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().to_string();
+            let ours =
+                name.starts_with("slice_") && name.ends_with(".svg") || name == "launcher.svg";
+            if ours && !files.iter().any(|(f, _)| *f == name) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+    for (name, text) in &files {
+        atomic::write(&dir.join(name), text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))?;
+        written.push(name.clone());
+    }
     Ok(written)
 }
