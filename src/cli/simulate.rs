@@ -51,14 +51,14 @@ pub fn run(
         None => None,
     };
     print_summary(&p.name, &tr, rigid, nominal);
-    if let (Some(path), Some(text)) = (json, json_text) {
-        atomic::write(path, text.as_bytes())
-            .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
-        println!("wrote {}", path.display());
+    let mut files = Vec::new();
+    for (path, text) in [(json, json_text), (csv, csv_text)] {
+        if let (Some(path), Some(text)) = (path, text) {
+            files.push((path.to_path_buf(), text.into_bytes()));
+        }
     }
-    if let (Some(path), Some(text)) = (csv, csv_text) {
-        atomic::write(path, text.as_bytes())
-            .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
+    atomic::write_set(&files).map_err(Failure::runtime)?;
+    for (path, _) in &files {
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -8,7 +8,7 @@ use super::{parse_sets, Failure};
 use crate::analysis::deviation::Measure;
 use crate::analysis::sweep::{grid, sweep, AnalysisError};
 use crate::problem::{ProblemDoc, Robust};
-use crate::report::sweep as out;
+use crate::report::{atomic, sweep as out};
 
 pub struct Args<'a> {
     pub problem: &'a Path,
@@ -92,36 +92,19 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         None => None,
     };
     print_table(&p.name, &result);
-    // Stage every output in a temp file beside its destination before renaming any, so that an
-    // unwritable --csv does not leave a fresh --out behind (and vice versa).
-    let mut staged = Vec::new();
+    // All outputs are staged before any is renamed, so an unwritable --csv does not leave a
+    // fresh --out behind (and vice versa).
+    let mut files = Vec::new();
     for (path, text) in [(a.json, json_text), (a.csv, csv_text)] {
         if let (Some(path), Some(text)) = (path, text) {
-            let tmp = stage(path, text.as_bytes())
-                .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
-            staged.push((path, tmp));
+            files.push((path.to_path_buf(), text.into_bytes()));
         }
     }
-    for (path, tmp) in staged {
-        tmp.persist(path).map_err(|e| {
-            Failure::runtime(format!("cannot write {}: {}", path.display(), e.error))
-        })?;
+    atomic::write_set(&files).map_err(Failure::runtime)?;
+    for (path, _) in &files {
         println!("wrote {}", path.display());
     }
     Ok(())
-}
-
-/// `bytes` in a temp file in `path`'s directory, ready to be renamed onto `path`.
-fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<tempfile::NamedTempFile> {
-    use std::io::Write;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.flush()?;
-    Ok(tmp)
 }
 
 fn print_table(name: &str, s: &crate::analysis::sweep::Sweep) {

@@ -275,10 +275,11 @@ pub fn write_all(
             }
         }
     }
-    for (name, text) in &files {
-        atomic::write(&dir.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))?;
-        written.push(name.clone());
-    }
+    let set: Vec<(std::path::PathBuf, Vec<u8>)> = files
+        .iter()
+        .map(|(name, text)| (dir.join(name), text.clone().into_bytes()))
+        .collect();
+    atomic::write_set(&set)?;
+    written.extend(files.iter().map(|(name, _)| name.clone()));
     Ok(written)
 }
