@@ -374,3 +374,110 @@ fn free_flight_conserves_angular_momentum() {
     .expect("integrates");
     assert!(worst < 1e-9, "relative angular-momentum drift {worst:e}");
 }
+
+/// End conditions are events: a downrange distance and ground impact are hit exactly.
+#[test]
+fn range_and_impact_end_conditions_are_located() {
+    use launchopt::model::system::EndCondition;
+    let mut sys = common::load(common::NONTIPOFF).system;
+    sys.end = EndCondition::Range { x_m: 1000.0 };
+    let s = Simulator::new(sys.clone())
+        .unwrap()
+        .run(false)
+        .unwrap()
+        .summary;
+    assert!((s.end.x_m - 1000.0).abs() < 1e-6, "{}", s.end.x_m);
+    sys.end = EndCondition::Impact;
+    sys.launch.elevation_rad = 10f64.to_radians();
+    let s = Simulator::new(sys).unwrap().run(false).unwrap().summary;
+    assert!(s.end.z_m.abs() < 1e-6 && s.end.vz_mps > 0.0, "{:?}", s.end);
+    assert!(s.end.t_s > 5.0);
+}
+
+/// A crosswind blowing towards +y: the statically stable rocket weathercocks into the wind and,
+/// thrusting, drifts upwind (−y) relative to the calm-air flight.
+#[test]
+fn crosswind_makes_a_stable_rocket_drift_upwind() {
+    let mut sys = common::load(common::NONTIPOFF).system.nominal();
+    let calm = Simulator::new(sys.clone())
+        .unwrap()
+        .rigid()
+        .run(false)
+        .unwrap()
+        .summary
+        .end;
+    sys.env.wind_mps = Vector3::new(0.0, 10.0, 0.0);
+    let windy = Simulator::new(sys)
+        .unwrap()
+        .rigid()
+        .run(false)
+        .unwrap()
+        .summary
+        .end;
+    assert!(
+        windy.y_m < calm.y_m - 1.0,
+        "calm {} windy {}",
+        calm.y_m,
+        windy.y_m
+    );
+}
+
+/// Inverse-square gravity: g falls with altitude as (R/(R+h))², equals the flat value at the
+/// ground, and changes a 2.9 s flight by far less than the flat/round difference at altitude.
+#[test]
+fn inverse_square_gravity() {
+    use launchopt::model::environment::{EARTH_RADIUS_M, G0};
+    let mut env = common::vacuum();
+    env.gravity = Gravity::InverseSquare { g_surface: G0 };
+    let g0 = env.gravity_at(&Vector3::zeros());
+    assert!((g0 - Vector3::new(0.0, 0.0, G0)).norm() < 1e-12);
+    let h = 10_000.0;
+    let gh = env.gravity_at(&Vector3::new(0.0, 0.0, -h)).norm();
+    let expect = G0 * (EARTH_RADIUS_M / (EARTH_RADIUS_M + h)).powi(2);
+    assert!((gh - expect).abs() < 1e-9);
+    let mut sys = common::load(common::NONTIPOFF).system;
+    let flat = Simulator::new(sys.clone())
+        .unwrap()
+        .run(false)
+        .unwrap()
+        .summary
+        .end;
+    sys.env.gravity = Gravity::InverseSquare { g_surface: G0 };
+    let round = Simulator::new(sys).unwrap().run(false).unwrap().summary.end;
+    assert!(
+        (round.z_m - flat.z_m).abs() < 0.05 && round.z_m != flat.z_m,
+        "{} vs {}",
+        round.z_m,
+        flat.z_m
+    );
+}
+
+/// A RASP .eng thrust file gives the same flight as the same table in the problem file.
+#[test]
+fn eng_file_matches_the_table() {
+    let text = std::fs::read_to_string(common::NONTIPOFF).unwrap();
+    let start = text.find("time_s  =").unwrap();
+    let end = text[start..].find("\n[rocket.aero]").unwrap() + start;
+    let with_eng = format!(
+        "{}eng_file = \"../tests/data/cochran1980.eng\"\n{}",
+        &text[..start],
+        &text[end..]
+    );
+    let doc = launchopt::problem::ProblemDoc::parse(
+        &with_eng,
+        std::path::Path::new("problems"),
+        "eng test",
+    )
+    .unwrap();
+    let a = Simulator::new(doc.validate().unwrap().system)
+        .unwrap()
+        .run(false)
+        .unwrap()
+        .summary;
+    let b = Simulator::new(common::load(common::NONTIPOFF).system)
+        .unwrap()
+        .run(false)
+        .unwrap()
+        .summary;
+    assert_eq!(a.end, b.end);
+}
