@@ -172,3 +172,42 @@ fn linear_split_predicts_the_simulated_deviation() {
         }
     }
 }
+
+/// Misalignment and dynamic imbalance together: their directions are independent, and the
+/// four-flight shortcut agrees with direct sampling on an 8 × 8 grid of the two directions.
+#[test]
+fn independent_directions_shortcut_agrees_with_sampling() {
+    use launchopt::analysis::direction::{independent_sampled, independent_shortcut};
+    let d = doc("problems/cochran1980_nontipoff.toml")
+        .with("imperfections.imbalance_mu2_rad", 0.002)
+        .unwrap();
+    let sim = Simulator::new(d.validate().unwrap().system).unwrap();
+    let nominal = sim.nominal().run(false).unwrap().summary;
+    for m in [Measure::Angular, Measure::Lateral] {
+        let (short, flights) = independent_shortcut(&sim, m, &nominal).unwrap();
+        assert_eq!(flights.len(), 4);
+        let sampled = independent_sampled(&sim, m, 8, &nominal).unwrap();
+        assert!(
+            (short / sampled - 1.0).abs() < 0.05,
+            "{}: {short} vs {sampled}",
+            m.name()
+        );
+        // Both parts matter: the imbalance alone is a sizeable share.
+        let only_t = robust(
+            &sim.with_system({
+                let mut s = sim.system().clone();
+                s.rocket.imperfection.mu2 = 0.0;
+                s
+            }),
+            m,
+            16,
+        )
+        .unwrap()
+        .shortcut;
+        assert!(
+            short > 1.02 * only_t,
+            "{}: {short} vs thrust-only {only_t}",
+            m.name()
+        );
+    }
+}

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::deviation::{Deviation, Measure};
 use crate::model::rocket::Imperfection;
-use crate::sim::trajectory::{PointSummary, SimError, Simulator};
+use crate::sim::trajectory::{PointSummary, SimError, Simulator, Summary};
 
 /// The imperfection pattern turned by β about the body x-axis. Transverse body vectors turn as
 /// (y, z) → (c y − s z, s y + c z); the thrust direction's transverse part is (α_z, −α_y) and
@@ -119,4 +119,95 @@ mod tests {
         assert!((r.alpha_y.hypot(r.alpha_z) - 0.01).abs() < 1e-15);
         assert!((r.mu2.hypot(r.mu3) - im.mu2.hypot(im.mu3)).abs() < 1e-15);
     }
+}
+
+/// The thrust imperfections (misalignment and offset) and the dynamic imbalance of a rocket,
+/// separated. They come from different manufacturing steps, so their directions are
+/// independent.
+pub fn split(im: &Imperfection) -> (Imperfection, Imperfection) {
+    (
+        Imperfection {
+            mu2: 0.0,
+            mu3: 0.0,
+            ..*im
+        },
+        Imperfection {
+            mu2: im.mu2,
+            mu3: im.mu3,
+            ..Imperfection::default()
+        },
+    )
+}
+
+/// True when the rocket has both a thrust imperfection and a dynamic imbalance.
+pub fn has_independent_parts(im: &Imperfection) -> bool {
+    let (t, m) = split(im);
+    !t.is_zero() && !m.is_zero()
+}
+
+fn flight_with(sim: &Simulator, im: Imperfection) -> Result<Summary, SimError> {
+    let mut sys = sim.system().clone();
+    sys.rocket.imperfection = im;
+    Ok(sim.with_system(sys).run(false)?.summary)
+}
+
+/// RMS of a measure over *independent* uniform directions of the thrust imperfection and of the
+/// dynamic imbalance. To first order d(β₁, β₂) = d_T(β₁) + d_M(β₂), each part a rotation of its
+/// two-flight basis, and the cross terms average out, so
+///   mean square = (|d_T(0)|² + |d_T(π/2)|² + |d_M(0)|² + |d_M(π/2)|²) / 2:
+/// four flights (plus the nominal). Returns the RMS and the summaries of the flights flown.
+pub fn independent_shortcut(
+    sim: &Simulator,
+    measure: Measure,
+    nominal: &Summary,
+) -> Result<(f64, Vec<Summary>), SimError> {
+    let (t, m) = split(&sim.system().rocket.imperfection);
+    let sq = |d: &Deviation| {
+        let v = measure.vector(d);
+        v[0] * v[0] + v[1] * v[1]
+    };
+    let mut total = 0.0;
+    let mut flights = Vec::new();
+    for part in [t, m] {
+        for beta in [0.0, std::f64::consts::FRAC_PI_2] {
+            let s = flight_with(sim, rotated(&part, beta))?;
+            total += sq(&Deviation::between(&s.end, &nominal.end));
+            flights.push(s);
+        }
+    }
+    Ok(((0.5 * total).sqrt(), flights))
+}
+
+/// Direct sampling of the same RMS on an n × n grid of the two directions.
+pub fn independent_sampled(
+    sim: &Simulator,
+    measure: Measure,
+    n: usize,
+    nominal: &Summary,
+) -> Result<f64, SimError> {
+    let (t, m) = split(&sim.system().rocket.imperfection);
+    let n = n.max(4);
+    let pairs: Vec<(f64, f64)> = (0..n * n)
+        .map(|k| {
+            let step = 2.0 * std::f64::consts::PI / n as f64;
+            ((k / n) as f64 * step, (k % n) as f64 * step)
+        })
+        .collect();
+    let sqs: Vec<f64> = pairs
+        .par_iter()
+        .map(|&(b1, b2)| {
+            let a = rotated(&t, b1);
+            let b = rotated(&m, b2);
+            let im = Imperfection {
+                mu2: b.mu2,
+                mu3: b.mu3,
+                ..a
+            };
+            flight_with(sim, im).map(|s| {
+                let v = measure.vector(&Deviation::between(&s.end, &nominal.end));
+                v[0] * v[0] + v[1] * v[1]
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((sqs.iter().sum::<f64>() / sqs.len() as f64).sqrt())
 }

@@ -11,7 +11,9 @@ use serde::Serialize;
 
 use super::design::{DesignSpec, Variable};
 use crate::analysis::deviation::{Deviation, Measure};
-use crate::analysis::direction::{robust, rotated};
+use crate::analysis::direction::{
+    has_independent_parts, independent_sampled, independent_shortcut, robust, rotated,
+};
 use crate::model::system::System;
 use crate::problem::{ProblemDoc, Robust};
 use crate::sim::trajectory::{SimError, Simulator, Summary};
@@ -203,6 +205,20 @@ impl Objective {
         let mut flights = vec![nominal.clone(), perturbed];
         let value = match self.spec.robust {
             Robust::None => sq(&d0).sqrt(),
+            // Thrust imperfection and imbalance present together: independent directions.
+            Robust::Shortcut if has_independent_parts(&sim.system().rocket.imperfection) => {
+                let (v, more) = independent_shortcut(sim, m, &nominal)?;
+                flights.extend(more);
+                v
+            }
+            Robust::Sampled if has_independent_parts(&sim.system().rocket.imperfection) => {
+                let mut sys = sim.system().clone();
+                sys.rocket.imperfection =
+                    rotated(&sys.rocket.imperfection, std::f64::consts::FRAC_PI_2);
+                flights.push(sim.with_system(sys).run(false)?.summary);
+                let n = (self.directions as f64).sqrt().ceil() as usize;
+                independent_sampled(sim, m, n.max(4), &nominal)?
+            }
             Robust::Shortcut | Robust::Sampled => {
                 let mut sys = sim.system().clone();
                 sys.rocket.imperfection =
