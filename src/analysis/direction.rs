@@ -96,31 +96,6 @@ pub fn shortcut_rms(sim: &Simulator, measure: Measure) -> Result<f64, SimError> 
     Ok((0.5 * (sq(&d0) + sq(&d90))).sqrt())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rotation_turns_the_pattern_rigidly() {
-        let im = Imperfection {
-            alpha_y: 0.01,
-            alpha_z: 0.0,
-            offset_y: 0.001,
-            offset_z: 0.002,
-            mu2: 0.003,
-            mu3: -0.001,
-        };
-        let r = rotated(&im, std::f64::consts::FRAC_PI_2);
-        assert!(r.alpha_y.abs() < 1e-18 && (r.alpha_z - 0.01).abs() < 1e-18);
-        let back = rotated(&r, -std::f64::consts::FRAC_PI_2);
-        assert!((back.offset_y - im.offset_y).abs() < 1e-18 && (back.mu3 - im.mu3).abs() < 1e-18);
-        // Magnitudes are preserved.
-        let r = rotated(&im, 0.7);
-        assert!((r.alpha_y.hypot(r.alpha_z) - 0.01).abs() < 1e-15);
-        assert!((r.mu2.hypot(r.mu3) - im.mu2.hypot(im.mu3)).abs() < 1e-15);
-    }
-}
-
 /// The thrust imperfections (misalignment and offset) and the dynamic imbalance of a rocket,
 /// separated. They come from different manufacturing steps, so their directions are
 /// independent.
@@ -210,4 +185,29 @@ pub fn independent_sampled(
         })
         .collect::<Result<_, _>>()?;
     Ok((sqs.iter().sum::<f64>() / sqs.len() as f64).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_turns_the_pattern_rigidly() {
+        let im = Imperfection {
+            alpha_y: 0.01,
+            alpha_z: 0.0,
+            offset_y: 0.001,
+            offset_z: 0.002,
+            mu2: 0.003,
+            mu3: -0.001,
+        };
+        let r = rotated(&im, std::f64::consts::FRAC_PI_2);
+        assert!(r.alpha_y.abs() < 1e-18 && (r.alpha_z - 0.01).abs() < 1e-18);
+        let back = rotated(&r, -std::f64::consts::FRAC_PI_2);
+        assert!((back.offset_y - im.offset_y).abs() < 1e-18 && (back.mu3 - im.mu3).abs() < 1e-18);
+        // Magnitudes are preserved.
+        let r = rotated(&im, 0.7);
+        assert!((r.alpha_y.hypot(r.alpha_z) - 0.01).abs() < 1e-15);
+        assert!((r.mu2.hypot(r.mu3) - im.mu2.hypot(im.mu3)).abs() < 1e-15);
+    }
 }
