@@ -133,6 +133,25 @@ impl From<crate::sim::trajectory::SimError> for Failure {
     }
 }
 
+/// Write the requested outputs as one set: all are staged before any is renamed, so an
+/// unwritable --csv does not leave a fresh --out behind (and vice versa).
+pub fn write_outputs(
+    outputs: &[(Option<&std::path::Path>, Option<String>)],
+) -> Result<(), Failure> {
+    let files: Vec<(PathBuf, Vec<u8>)> = outputs
+        .iter()
+        .filter_map(|(path, text)| match (path, text) {
+            (Some(p), Some(t)) => Some((p.to_path_buf(), t.clone().into_bytes())),
+            _ => None,
+        })
+        .collect();
+    crate::report::atomic::write_set(&files).map_err(Failure::runtime)?;
+    for (path, _) in &files {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
 /// Parse `KEY=VALUE` overrides.
 pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, f64)>, Failure> {
     sets.iter()

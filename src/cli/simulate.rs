@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use super::{parse_sets, Failure};
+use super::{parse_sets, write_outputs, Failure};
 use crate::model::system::RailTwist;
 use crate::problem::ProblemDoc;
-use crate::report::{atomic, trajectory as out};
+use crate::report::trajectory as out;
 use crate::sim::trajectory::{SimError, Simulator, Trajectory};
 
 pub fn run(
@@ -51,17 +51,7 @@ pub fn run(
         None => None,
     };
     print_summary(&p.name, &tr, rigid, nominal);
-    let mut files = Vec::new();
-    for (path, text) in [(json, json_text), (csv, csv_text)] {
-        if let (Some(path), Some(text)) = (path, text) {
-            files.push((path.to_path_buf(), text.into_bytes()));
-        }
-    }
-    atomic::write_set(&files).map_err(Failure::runtime)?;
-    for (path, _) in &files {
-        println!("wrote {}", path.display());
-    }
-    Ok(())
+    write_outputs(&[(json, json_text), (csv, csv_text)])
 }
 
 fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {

@@ -4,11 +4,11 @@ use std::path::Path;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{parse_sets, Failure};
+use super::{parse_sets, write_outputs, Failure};
 use crate::analysis::deviation::Measure;
 use crate::analysis::sweep::{grid, sweep, AnalysisError};
 use crate::problem::{ProblemDoc, Robust};
-use crate::report::{atomic, sweep as out};
+use crate::report::sweep as out;
 
 pub struct Args<'a> {
     pub problem: &'a Path,
@@ -92,19 +92,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         None => None,
     };
     print_table(&p.name, &result);
-    // All outputs are staged before any is renamed, so an unwritable --csv does not leave a
-    // fresh --out behind (and vice versa).
-    let mut files = Vec::new();
-    for (path, text) in [(a.json, json_text), (a.csv, csv_text)] {
-        if let (Some(path), Some(text)) = (path, text) {
-            files.push((path.to_path_buf(), text.into_bytes()));
-        }
-    }
-    atomic::write_set(&files).map_err(Failure::runtime)?;
-    for (path, _) in &files {
-        println!("wrote {}", path.display());
-    }
-    Ok(())
+    write_outputs(&[(a.json, json_text), (a.csv, csv_text)])
 }
 
 fn print_table(name: &str, s: &crate::analysis::sweep::Sweep) {
