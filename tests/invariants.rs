@@ -481,3 +481,33 @@ fn eng_file_matches_the_table() {
         .summary;
     assert_eq!(a.end, b.end);
 }
+
+/// Cross-check of the adaptive integrator with fixed-step RK4 on the full coupled trajectory
+/// (contact phases, events, free flight): the two agree at 2.9 s.
+#[test]
+fn rk4_cross_check_of_the_full_trajectory() {
+    use launchopt::sim::integrator::Method;
+    let sys = common::load(common::NONTIPOFF).system;
+    let base = Simulator::new(sys.clone()).unwrap();
+    let mut rk = sys.clone();
+    rk.integrator.method = Method::Rk4 { step: 2.5e-4 };
+    let a = base.run(false).unwrap().summary;
+    let b = base.with_system(rk).run(false).unwrap().summary;
+    assert!(
+        (a.eog.t_s - b.eog.t_s).abs() < 1e-9,
+        "EOG {} vs {}",
+        a.eog.t_s,
+        b.eog.t_s
+    );
+    let dr = ((a.end.x_m - b.end.x_m).powi(2)
+        + (a.end.y_m - b.end.y_m).powi(2)
+        + (a.end.z_m - b.end.z_m).powi(2))
+    .sqrt();
+    assert!(dr < 1e-3, "end positions differ by {dr} m");
+    assert!(
+        (a.end.psi_w_rad - b.end.psi_w_rad).abs() < 1e-6,
+        "{} vs {}",
+        a.end.psi_w_rad,
+        b.end.psi_w_rad
+    );
+}
