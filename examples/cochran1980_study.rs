@@ -356,7 +356,7 @@ fn run() -> Res<()> {
         "| min ratio over 30–40 Hz | ≪ 1 near 36 Hz | {:.3} at {} Hz | {:.3} at {} Hz |\n",
         sb.min_30_40.1, sb.min_30_40.0, sc.min_30_40.1, sc.min_30_40.0
     );
-    let _ = writeln!(md, "The rigid tip-off ΔZ matches the published value in sign and size; the rigid tip-off ΔY has the published size but the opposite sign, which a sign convention of the report's lateral axis (or its roll reference) would explain; the non-tip-off rigid Δψ_w is within {:.0}% of Fig. 16.\n", (rigid.d_psi_w_rad / 32.44e-3 - 1.0).abs() * 100.0);
+    let _ = writeln!(md, "The rigid tip-off ΔZ has the published sign and is {:.0}% off in size; the rigid tip-off ΔY is {:.0}% off in size but of the opposite sign, which a sign convention of the report's lateral axis (or its roll reference) would explain — the tip-off pivot, which the report does not give, moves both (table below); the non-tip-off rigid Δψ_w is within {:.0}% of Fig. 16.\n", (tip_rigid.d_z_m / -34.14 - 1.0).abs() * 100.0, (tip_rigid.d_y_m.abs() / 52.73 - 1.0).abs() * 100.0, (rigid.d_psi_w_rad / 32.44e-3 - 1.0).abs() * 100.0);
 
     // ---------------------------------------------------------------- frequency responses
     let _ = writeln!(
