@@ -391,6 +391,9 @@ pub fn solve(
                 Err(e) => Err(e),
             }
         } else {
+            // Nelder–Mead can stop on a simplex whose vertices have equal values either side
+            // of the minimum; a restart from its best point with a smaller simplex, on what is
+            // left of the budget, repairs that.
             nelder_mead(
                 &f,
                 &start_u,
@@ -400,6 +403,21 @@ pub fn solve(
                 spec.local_evaluations,
                 1e-6,
             )
+            .and_then(|r| {
+                let left = spec.local_evaluations.saturating_sub(r.evaluations);
+                if left <= n + 1 {
+                    return Ok(r);
+                }
+                let small: Vec<f64> = step.iter().map(|h| 0.25 * h).collect();
+                match nelder_mead(&f, &r.x, &lower, &upper, &small, left, 1e-6) {
+                    Ok(r2) if r2.f < r.f => Ok(super::local::LocalResult {
+                        evaluations: r.evaluations + r2.evaluations,
+                        ..r2
+                    }),
+                    Ok(_) => Ok(r),
+                    Err(e) => Err(e),
+                }
+            })
         };
         let r = match local {
             Ok(r) => r,
