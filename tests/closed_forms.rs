@@ -56,10 +56,12 @@ fn spin_up_flight(
 /// ν = (I_T − I_x) p / I_T, so q + i r = (m / iν)(1 − e^{−iνt}), m = (M_y + i M_z)/I_T.
 /// Data: Cochran 1980 Table 1 rocket (I_x 0.2712, I_T 94.313, F_T 46,720 N), 40 rad/s spin,
 /// α_y = 0.001 applied 1.947 m aft of C.
-#[test]
-fn body_rates_match_euler_closed_form_d6() {
-    let (ix, it, f, arm, alpha) = (0.2712, 94.313, 46_720.0, 1.947, 0.001);
-    let rocket = common::vacuum_rocket(
+/// Cochran 1980 Table 1 rocket data (I_x, I_T, F_T, thrust point aft of C, α_y) and the rocket.
+const TABLE1: (f64, f64, f64, f64, f64) = (0.2712, 94.313, 46_720.0, 1.947, 0.001);
+
+fn table1_rocket() -> launchopt::model::rocket::Rocket {
+    let (ix, it, f, arm, alpha) = TABLE1;
+    common::vacuum_rocket(
         113.5,
         ix,
         it,
@@ -70,7 +72,13 @@ fn body_rates_match_euler_closed_form_d6() {
             alpha_y: alpha,
             ..Default::default()
         },
-    );
+    )
+}
+
+#[test]
+fn body_rates_match_euler_closed_form_d6() {
+    let (ix, it, f, arm, alpha) = TABLE1;
+    let rocket = table1_rocket();
     let p = 40.0;
     let nu = (it - ix) * p / it;
     // Moment of a unit-direction thrust F (1, 0, −α)/√(1+α²) at (−ℓ, 0, 0): (0, −ℓαF/√(1+α²), 0).
@@ -103,19 +111,8 @@ fn body_rates_match_euler_closed_form_d6() {
 /// mean over whole revolutions, where the closed form's neglected precession λt is ≤ 1.4%.
 #[test]
 fn secular_rate_d9_and_cochran_section_2_4() {
-    let (ix, it, f, arm, alpha) = (0.2712, 94.313, 46_720.0, 1.947, 0.001);
-    let rocket = common::vacuum_rocket(
-        113.5,
-        ix,
-        it,
-        f,
-        10.0,
-        arm,
-        Imperfection {
-            alpha_y: alpha,
-            ..Default::default()
-        },
-    );
+    let (ix, it, f, arm, alpha) = TABLE1;
+    let rocket = table1_rocket();
     let p = 40.0;
     let n = (it - ix) * p / it;
     let secular = alpha * arm * f / (n * it);

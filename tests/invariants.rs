@@ -147,10 +147,6 @@ fn free_flight_conserves_energy() {
     );
     let mut env = common::vacuum();
     env.gravity = Gravity::Flat { g: 9.80665 };
-    let ff = FreeFlight {
-        rocket: &rocket,
-        env: &env,
-    };
     let y0 = free_flight::pack(
         &Vector3::new(0.0, 0.0, -100.0),
         &Vector3::new(300.0, 10.0, -50.0),
@@ -166,6 +162,22 @@ fn free_flight_conserves_energy() {
     // Start after the 1 ms burn: thrust zero, mass constant.
     let t0 = 0.01;
     let e0 = energy(t0, &y0);
+    let worst = worst_along_free_flight(&rocket, &env, t0, y0, 3.0, &|t, y| {
+        (energy(t, y) - e0).abs() / e0.abs()
+    });
+    assert!(worst < 1e-8, "relative energy drift {worst:e}");
+}
+
+/// Largest value of `err(t, y)` along a tight-tolerance free flight from (t0, y0) to t_end.
+fn worst_along_free_flight(
+    rocket: &launchopt::model::rocket::Rocket,
+    env: &launchopt::model::environment::Environment,
+    t0: f64,
+    y0: free_flight::FlightState,
+    t_end: f64,
+    err: &dyn Fn(f64, &free_flight::FlightState) -> f64,
+) -> f64 {
+    let ff = FreeFlight { rocket, env };
     let mut worst: f64 = 0.0;
     integrate(
         &ff,
@@ -173,14 +185,14 @@ fn free_flight_conserves_energy() {
         &tight(),
         t0,
         y0,
-        3.0,
+        t_end,
         &[],
         &mut |t, y| {
-            worst = worst.max((energy(t, y) - e0).abs() / e0.abs());
+            worst = worst.max(err(t, y));
         },
     )
     .expect("integrates");
-    assert!(worst < 1e-8, "relative energy drift {worst:e}");
+    worst
 }
 
 /// Rigid launcher ⇒ the launcher angles and rates are identically zero in every phase.
@@ -341,10 +353,6 @@ fn free_flight_conserves_angular_momentum() {
         },
     );
     let env = common::vacuum();
-    let ff = FreeFlight {
-        rocket: &rocket,
-        env: &env,
-    };
     let rot0 = launchopt::sim::trajectory::launch_frame(0.4, 0.3);
     let y0 = free_flight::pack(
         &Vector3::zeros(),
@@ -358,20 +366,9 @@ fn free_flight_conserves_angular_momentum() {
     };
     let t0 = 0.01;
     let h0 = h(t0, &y0);
-    let mut worst: f64 = 0.0;
-    integrate(
-        &ff,
-        Method::DormandPrince,
-        &tight(),
-        t0,
-        y0,
-        1.5,
-        &[],
-        &mut |t, y| {
-            worst = worst.max((h(t, y) - h0).norm() / h0.norm());
-        },
-    )
-    .expect("integrates");
+    let worst = worst_along_free_flight(&rocket, &env, t0, y0, 1.5, &|t, y| {
+        (h(t, y) - h0).norm() / h0.norm()
+    });
     assert!(worst < 1e-9, "relative angular-momentum drift {worst:e}");
 }
 

@@ -70,7 +70,7 @@ impl Aero {
 
     /// An aerodynamically inert rocket (for closed-form checks in vacuum).
     pub fn none() -> Aero {
-        let zero = Table1::new("aero", vec![0.0], vec![0.0]).expect("constant table is valid");
+        let zero = Table1::constant(0.0);
         Aero {
             reference_area_m2: 0.0,
             reference_length_m: 0.0,

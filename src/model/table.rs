@@ -42,6 +42,14 @@ impl Table1 {
         Ok(Self { x, y })
     }
 
+    /// A table with one constant value everywhere (infallible: one finite breakpoint).
+    pub fn constant(v: f64) -> Self {
+        Self {
+            x: vec![0.0],
+            y: vec![v],
+        }
+    }
+
     pub fn xs(&self) -> &[f64] {
         &self.x
     }

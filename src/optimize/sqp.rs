@@ -196,8 +196,13 @@ impl Scaled<'_> {
         let mut jac = DMatrix::zeros(self.m, n);
         let mut results = results.into_iter();
         for (i, &w) in widths.iter().enumerate() {
-            let plus = results.next().expect("stencil point")?;
-            let minus = results.next().expect("stencil point")?;
+            let mut next = || {
+                results
+                    .next()
+                    .unwrap_or_else(|| Err("internal: finite-difference stencil too short".into()))
+            };
+            let plus = next()?;
+            let minus = next()?;
             for q in [&plus, &minus] {
                 if !q.finite() {
                     return Err(format!(
