@@ -57,6 +57,8 @@ fn chain_conserves_energy_without_damping_or_thrust() {
         rocket: &sys.rocket,
         env: &sys.env,
         thrust_on: false,
+        with_rocket: true,
+        loads: &[],
     };
     let mut y = ChainState::zeros();
     let q0 = [0.01, -0.02, 0.3, 0.004, -0.003];
@@ -106,6 +108,8 @@ fn chain_damping_dissipates_energy() {
         rocket: &sys.rocket,
         env: &sys.env,
         thrust_on: false,
+        with_rocket: true,
+        loads: &[],
     };
     let mut y = ChainState::zeros();
     y[0] = 0.01;

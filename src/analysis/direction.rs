@@ -27,6 +27,8 @@ pub fn rotated(im: &Imperfection, beta: f64) -> Imperfection {
         offset_z: s * im.offset_y + c * im.offset_z,
         mu2: c * im.mu2 - s * im.mu3,
         mu3: s * im.mu2 + c * im.mu3,
+        cg_offset_y: c * im.cg_offset_y - s * im.cg_offset_z,
+        cg_offset_z: s * im.cg_offset_y + c * im.cg_offset_z,
     }
 }
 

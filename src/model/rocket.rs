@@ -22,9 +22,21 @@ pub struct Imperfection {
     /// axes (Cochran 1980 Fig. C.4): principal x-axis ∝ (cos μ₃ cos μ₂, sin μ₃ cos μ₂, −sin μ₂).
     pub mu2: f64,
     pub mu3: f64,
+    /// Lateral offset of the centre of mass from the geometric axis, body y and z (m): the
+    /// mass offset r₁ of Christensen & Richardson 1977 (Fig. 12). On the launcher it spins with
+    /// the rocket and loads the launcher with the centrifugal force m r₁ γ̇² (their App. A); in
+    /// flight it is a thrust-line arm about the centre of mass.
+    pub cg_offset_y: f64,
+    pub cg_offset_z: f64,
 }
 
 impl Imperfection {
+    /// Centre of mass relative to the geometric axis, body y and z, m.
+    #[inline]
+    pub fn cg_lateral(&self) -> (f64, f64) {
+        (self.cg_offset_y, self.cg_offset_z)
+    }
+
     pub fn is_zero(&self) -> bool {
         *self == Self::default()
     }
@@ -156,7 +168,13 @@ impl Rocket {
         let dir = Vector3::new(1.0, im.alpha_z, -im.alpha_y).normalize();
         let force = dir * f;
         let lc = self.thrust_point_from_nose_m - ms.cg_from_nose;
-        let r = Vector3::new(-lc, im.offset_y, im.offset_z);
+        // The thrust point relative to C: axial arm ℓ_c, lateral thrust-line offset minus the
+        // lateral mass offset (Christensen & Richardson 1977 Fig. 12: arm r₁ + r₂).
+        let r = Vector3::new(
+            -lc,
+            im.offset_y - im.cg_offset_y,
+            im.offset_z - im.cg_offset_z,
+        );
         Wrench {
             force,
             moment: r.cross(&force),
@@ -207,11 +225,17 @@ impl Rocket {
         // Normal force acts at the centre of pressure ℓ_cp aft of C: moment (0, ℓ_cp F_z, −ℓ_cp F_y).
         let lcp = c.cp_from_nose - ms.cg_from_nose;
         let k = qs * d * d / (2.0 * v);
-        let moment = Vector3::new(
+        let mut moment = Vector3::new(
             k * c.roll_damping * omega.x,
             lcp * fz + k * c.pitch_damping * omega.y,
             -lcp * fy + k * c.pitch_damping * omega.z,
         );
+        // The aerodynamic forces act on the geometric axis: a lateral mass offset adds the arm
+        // (0, −r₁y, −r₁z) × F.
+        let (oy, oz) = self.imperfection.cg_lateral();
+        if oy != 0.0 || oz != 0.0 {
+            moment += Vector3::new(0.0, -oy, -oz).cross(&Vector3::new(fx, fy, fz));
+        }
         (
             Wrench {
                 force: Vector3::new(fx, fy, fz),

@@ -233,6 +233,12 @@ pub struct RawImperfections {
     pub imbalance_mu2_rad: f64,
     #[serde(default)]
     pub imbalance_mu3_rad: f64,
+    /// Lateral offset of the centre of mass from the geometric axis (Christensen & Richardson
+    /// 1977 r₁), body y and z, m.
+    #[serde(default)]
+    pub mass_offset_y_m: f64,
+    #[serde(default)]
+    pub mass_offset_z_m: f64,
 }
 
 #[derive(Deserialize, Debug, Clone)]

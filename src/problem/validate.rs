@@ -446,6 +446,16 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
             im.imbalance_mu3_rad,
             small,
         )?,
+        cg_offset_y: check(
+            "imperfections.mass_offset_y_m",
+            im.mass_offset_y_m,
+            closed(-1.0, 1.0),
+        )?,
+        cg_offset_z: check(
+            "imperfections.mass_offset_z_m",
+            im.mass_offset_z_m,
+            closed(-1.0, 1.0),
+        )?,
     };
     let rocket = rocket(p.rocket, imperfection, base_dir)?;
 

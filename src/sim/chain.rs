@@ -194,9 +194,9 @@ impl Chain {
     }
 
     /// The rocket's earth-frame pose and velocities.
-    pub fn rocket_pose(&self, kin: &Kinematics, cg_from_nose: f64) -> RocketPose {
+    pub fn rocket_pose(&self, kin: &Kinematics, rocket: &Rocket, cg_from_nose: f64) -> RocketPose {
         let f = &kin.frames[kin.n];
-        let cm_local = Vector3::new(self.nose_in_rocket_frame - cg_from_nose, 0.0, 0.0);
+        let cm_local = self.rocket_cm(rocket, cg_from_nose);
         let r = f.rot * cm_local;
         RocketPose {
             cm: f.origin + r,
@@ -204,6 +204,14 @@ impl Chain {
             rot: f.rot,
             omega: f.omega,
         }
+    }
+
+    /// The rocket's centre of mass in its chain frame: on the axis `cg_from_nose` aft of the
+    /// nose, displaced laterally by the mass offset r₁ (Christensen & Richardson 1977 Fig. 12).
+    #[inline]
+    pub fn rocket_cm(&self, rocket: &Rocket, cg_from_nose: f64) -> Vector3<f64> {
+        let (oy, oz) = rocket.imperfection.cg_lateral();
+        Vector3::new(self.nose_in_rocket_frame - cg_from_nose, oy, oz)
     }
 
     /// Kinetic plus potential (springs, uniform gravity) energy, J — for invariant checks.
@@ -222,13 +230,28 @@ impl Chain {
         for b in &self.launcher_bodies {
             add_body(b.frame, b.mass, b.cm, &b.inertia);
         }
-        let cm = Vector3::new(self.nose_in_rocket_frame - ms.cg_from_nose, 0.0, 0.0);
+        let cm = self.rocket_cm(rocket, ms.cg_from_nose);
         add_body(kin.n, ms.mass, cm, &ms.inertia);
         for (j, joint) in self.joints.iter().enumerate() {
             e += 0.5 * joint.stiffness * y[j] * y[j];
         }
         e
     }
+}
+
+/// A force on a launcher body: direction and point fixed in chain frame `frame`, magnitude a
+/// function of the time since `t_start` (the exhaust impingement of a departed rocket,
+/// Christensen & Richardson 1977 Figs. 9 and 11). It enters Kane's equations as V_j(x)·F.
+#[derive(Clone, Copy)]
+pub struct BodyLoad<'a> {
+    pub frame: usize,
+    /// Point of application, frame coordinates, m.
+    pub point: Vector3<f64>,
+    /// Unit direction, frame coordinates.
+    pub direction: Vector3<f64>,
+    pub t_start: f64,
+    /// Force magnitude, N, as a function of the time since `t_start`.
+    pub magnitude: &'a (dyn Fn(f64) -> f64 + Sync),
 }
 
 /// The right-hand side of the constrained phases: which joints are free is the phase.
@@ -239,6 +262,11 @@ pub struct ChainDynamics<'a> {
     pub env: &'a Environment,
     /// Thrust acts (off only to find the static equilibrium before ignition).
     pub thrust_on: bool,
+    /// The rocket is in the chain as the body after the last joint; false for a launcher
+    /// moving alone between the rockets of a salvo (the chain then ends at the launcher).
+    pub with_rocket: bool,
+    /// Applied forces on launcher bodies.
+    pub loads: &'a [BodyLoad<'a>],
 }
 
 /// Kane's equations assembled for the free joints: M u̇ = rhs.
@@ -265,6 +293,12 @@ impl ChainDynamics<'_> {
         Ok(qdd)
     }
 
+    /// The mass matrix of the free joints (Kane's generalised inertia), free-joint order.
+    pub fn mass_matrix(&self, t: f64, y: &ChainState) -> (usize, [[f64; MAX_JOINTS]; MAX_JOINTS]) {
+        let a = self.assemble(t, y);
+        (a.nf, a.m)
+    }
+
     /// Generalised applied forces minus spring forces of the free joints at rest (velocities
     /// must be zero): the residual of the static equilibrium, by joint index.
     pub fn static_residual(&self, t: f64, y: &ChainState) -> Result<[f64; MAX_JOINTS], String> {
@@ -280,6 +314,33 @@ impl ChainDynamics<'_> {
             r[a.idx[k]] = a.rhs[k];
         }
         Ok(r)
+    }
+
+    /// Static equilibrium of the free joints at rest, K q = Q(q) (gravity and any applied
+    /// loads at t = 0), by fixed-point iteration from `y` — gravity stiffness is small against
+    /// the springs. Joints without a spring must not be free.
+    pub fn static_equilibrium(&self, mut y: ChainState) -> Result<ChainState, String> {
+        if !self.free.iter().any(|f| *f) {
+            return Ok(y);
+        }
+        for _ in 0..200 {
+            let r = self.static_residual(0.0, &y)?;
+            let mut change: f64 = 0.0;
+            for j in 0..self.chain.joints.len() {
+                if self.free[j] {
+                    let dq = r[j] / self.chain.joints[j].stiffness;
+                    if !dq.is_finite() {
+                        return Err(format!("joint {} has no spring", self.chain.joints[j].name));
+                    }
+                    y[j] += dq;
+                    change = change.max(dq.abs());
+                }
+            }
+            if change < 1e-15 {
+                return Ok(y);
+            }
+        }
+        Err("no convergence in 200 iterations (launcher too soft for the rocket's weight?)".into())
     }
 
     fn assemble(&self, t: f64, y: &ChainState) -> Assembled {
@@ -303,7 +364,8 @@ impl ChainDynamics<'_> {
         let ms = self.rocket.mass_state(t);
         // Bodies: launcher links, then the rocket (last frame).
         let nb = chain.launcher_bodies.len();
-        for b in 0..=nb {
+        let n_bodies = if self.with_rocket { nb + 1 } else { nb };
+        for b in 0..n_bodies {
             let (frame, mass, cm_local, inertia_local, ext_force_body, ext_moment_body) = if b < nb
             {
                 let lb = &chain.launcher_bodies[b];
@@ -317,7 +379,7 @@ impl ChainDynamics<'_> {
                 (
                     n,
                     ms.mass,
-                    Vector3::new(chain.nose_in_rocket_frame - ms.cg_from_nose, 0.0, 0.0),
+                    chain.rocket_cm(self.rocket, ms.cg_from_nose),
                     ms.inertia,
                     Some(th.force),
                     Some(th.moment),
@@ -364,6 +426,20 @@ impl ChainDynamics<'_> {
                     }
                     let mac = mass * v[a].dot(&v[c]) + w[c].dot(&iw);
                     m[a][c] += mac;
+                }
+            }
+        }
+        for load in self.loads {
+            let f = (load.magnitude)(t - load.t_start);
+            if f == 0.0 {
+                continue;
+            }
+            let fr = &kin.frames[load.frame];
+            let x = fr.origin + fr.rot * load.point;
+            let force = fr.rot * load.direction * f;
+            for a in 0..nf {
+                if idx[a] < load.frame.min(n) {
+                    rhs[a] += kin.partials(idx[a], &x).1.dot(&force);
                 }
             }
         }

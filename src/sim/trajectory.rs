@@ -11,7 +11,8 @@ use serde::Serialize;
 
 use crate::model::launcher::{Joint, JointKind};
 use crate::model::system::{EndCondition, RailTwist, System};
-use crate::sim::chain::{Chain, ChainDynamics, ChainState, MAX_JOINTS};
+use crate::sim::chain::{Chain, ChainState, MAX_JOINTS};
+use crate::sim::contact::ContactRun;
 use crate::sim::free_flight::{self, FlightState, FreeFlight};
 use crate::sim::integrator::{self, Direction, Event, IntegrationError, OdeSystem, Outcome};
 
@@ -357,88 +358,32 @@ impl Simulator {
         }
     }
 
-    fn free_mask(&self, chain: &Chain, phase: Phase) -> [bool; MAX_JOINTS] {
-        let lay = layout(&self.system);
-        let mut free = [false; MAX_JOINTS];
-        for (f, joint) in free.iter_mut().zip(&chain.joints).take(lay.n_launcher) {
-            *f = joint.free;
+    fn contact_run<'a>(&'a self, chain: &'a Chain) -> ContactRun<'a> {
+        let s = &self.system;
+        ContactRun {
+            chain,
+            rocket: &s.rocket,
+            env: &s.env,
+            settings: &s.integrator,
+            loads: &[],
+            detent_force_n: s.detent_force_n,
+            guidance_length_m: s.rail.guidance_length_m,
+            tipoff_length_m: s.rail.tipoff_length_m,
         }
-        match phase {
-            Phase::Detent => {}
-            Phase::Guidance => free[lay.screw] = true,
-            Phase::TipOff => {
-                free[lay.screw] = true;
-                free[lay.tip[0]] = true;
-                free[lay.tip[1]] = true;
-            }
-            Phase::FreeFlight => {}
-        }
-        free
-    }
-
-    /// The time the detent releases: first time the thrust reaches the detent force (exact on
-    /// the piecewise-linear thrust table).
-    fn release_time(&self) -> Result<f64, SimError> {
-        let th = &self.system.rocket.thrust;
-        let fd = self.system.detent_force_n;
-        let ts = th.breakpoints();
-        let mut prev_t = ts[0];
-        let mut prev_f = th.force(prev_t);
-        if prev_f >= fd {
-            return Ok(prev_t);
-        }
-        for &t in &ts[1..] {
-            let f = th.force(t);
-            if f >= fd {
-                let w = (fd - prev_f) / (f - prev_f);
-                return Ok(prev_t + w * (t - prev_t));
-            }
-            prev_t = t;
-            prev_f = f;
-        }
-        Err(SimError::NeverReleased {
-            peak_n: th.peak(),
-            detent_n: fd,
-        })
     }
 
     /// Static equilibrium of the loaded launcher (thrust off): K q = Q_gravity(q), by
     /// fixed-point iteration (gravity stiffness is small against the springs).
     fn equilibrium(&self, chain: &Chain) -> Result<ChainState, SimError> {
-        let mut y = ChainState::zeros();
+        let y = ChainState::zeros();
         if !self.system.start_in_equilibrium {
             return Ok(y);
         }
-        let free = self.free_mask(chain, Phase::Detent);
-        if !free.iter().any(|f| *f) {
-            return Ok(y);
-        }
-        let dynamics = ChainDynamics {
-            chain,
-            free,
-            rocket: &self.system.rocket,
-            env: &self.system.env,
-            thrust_on: false,
-        };
-        for _ in 0..200 {
-            let r = dynamics
-                .static_residual(0.0, &y)
-                .map_err(SimError::Equilibrium)?;
-            let mut change: f64 = 0.0;
-            for j in 0..chain.joints.len() {
-                if free[j] {
-                    let dq = r[j] / chain.joints[j].stiffness;
-                    y[j] += dq;
-                    change = change.max(dq.abs());
-                }
-            }
-            if change < 1e-15 {
-                return Ok(y);
-            }
-        }
-        Err(SimError::Equilibrium(
-            "no convergence in 200 iterations (launcher too soft for the rocket's weight?)".into(),
-        ))
+        let run = self.contact_run(chain);
+        let dynamics = run.dynamics(Phase::Detent, false);
+        dynamics
+            .static_equilibrium(y)
+            .map_err(SimError::Equilibrium)
     }
 
     /// Fly only the contact phases (for rail resolution and fast checks).
@@ -450,124 +395,23 @@ impl Simulator {
 
     fn contact_phases(&self, chain: &Chain, rec: &mut Recorder) -> Result<ContactResult, SimError> {
         let s = &self.system;
-        let settings = &s.integrator;
-        let knots = s.rocket.thrust.breakpoints();
-        let lay = layout(s);
-        let t_release = self.release_time()?;
-        let mut y = self.equilibrium(chain)?;
-        let mut steps = 0;
-        let mut evals = 0;
-
-        // Detent: rocket held, launcher already responding to the misalignment torque.
-        let det = ChainDynamics {
-            chain,
-            free: self.free_mask(chain, Phase::Detent),
-            rocket: &s.rocket,
-            env: &s.env,
-            thrust_on: true,
-        };
-        let mut t = 0.0;
-        if t_release > 0.0 {
-            let out = segmented(
-                &det,
-                settings,
-                0.0,
-                y,
-                t_release,
-                knots,
-                &[],
-                &mut |t, y| rec.contact(self, chain, Phase::Detent, t, y),
-            )
-            .map_err(|e| SimError::Integration {
-                phase: "detent",
-                source: e,
-            })?;
-            y = out.y;
-            t = out.t;
-            steps += out.steps;
-            evals += out.rhs_evals;
-        } else {
-            rec.contact(self, chain, Phase::Detent, 0.0, &y);
-        }
-
-        // Guidance: slide (and turn, on helical rails) to the end of the guidance length.
-        let t_limit = t + 60.0;
-        let screw = lay.screw;
-        let lg = s.rail.guidance_length_m;
-        let g_end = move |_t: f64, y: &ChainState| y[screw] - lg;
-        let guid = ChainDynamics {
-            free: self.free_mask(chain, Phase::Guidance),
-            ..det
-        };
-        let ev = [Event {
-            g: &g_end,
-            direction: Direction::Rising,
-            terminal: true,
-        }];
-        let out = segmented(&guid, settings, t, y, t_limit, knots, &ev, &mut |t, y| {
-            rec.contact(self, chain, Phase::Guidance, t, y)
-        })
-        .map_err(|e| SimError::Integration {
-            phase: "guidance",
-            source: e,
-        })?;
-        steps += out.steps;
-        evals += out.rhs_evals;
-        if out.event.is_none() {
-            return Err(SimError::Stalled {
-                phase: "guidance",
-                target_m: lg,
-                t_s: out.t,
-            });
-        }
-        y = out.y;
-        t = out.t;
-        y[screw] = lg;
-
-        let mut tipoff_start = None;
-        if s.rail.tipoff_length_m > 0.0 {
-            tipoff_start = Some(t);
-            let total = s.rail.total_travel_m();
-            let g_tip = move |_t: f64, y: &ChainState| y[screw] - total;
-            let tip = ChainDynamics {
-                free: self.free_mask(chain, Phase::TipOff),
-                ..det
-            };
-            let ev = [Event {
-                g: &g_tip,
-                direction: Direction::Rising,
-                terminal: true,
-            }];
-            let out = segmented(&tip, settings, t, y, t + 60.0, knots, &ev, &mut |t, y| {
-                rec.contact(self, chain, Phase::TipOff, t, y)
-            })
-            .map_err(|e| SimError::Integration {
-                phase: "tip-off",
-                source: e,
-            })?;
-            steps += out.steps;
-            evals += out.rhs_evals;
-            if out.event.is_none() {
-                return Err(SimError::Stalled {
-                    phase: "tip-off",
-                    target_m: total,
-                    t_s: out.t,
-                });
-            }
-            y = out.y;
-            t = out.t;
-            y[screw] = total;
-        }
-
-        let kin = chain.kinematics(&y);
-        let ms = s.rocket.mass_state(t);
-        let pose = chain.rocket_pose(&kin, ms.cg_from_nose);
+        let y = self.equilibrium(chain)?;
+        let end = self
+            .contact_run(chain)
+            .fly(y, &mut |phase, t, y| rec.contact(self, chain, phase, t, y))?;
+        let kin = chain.kinematics(&end.y);
+        let ms = s.rocket.mass_state(end.t);
+        let pose = chain.rocket_pose(&kin, &s.rocket, ms.cg_from_nose);
         Ok(ContactResult {
-            t_release,
-            tipoff_start,
-            eog: EogPoint { t, y, pose },
-            steps,
-            evals,
+            t_release: end.t_release,
+            tipoff_start: end.tipoff_start,
+            eog: EogPoint {
+                t: end.t,
+                y: end.y,
+                pose,
+            },
+            steps: end.steps,
+            evals: end.evals,
         })
     }
 
@@ -824,7 +668,7 @@ fn point_summary(s: &System, t: f64, y: &FlightState) -> PointSummary {
 /// Integrate across the thrust-table breakpoints (where the thrust slope jumps) by restarting
 /// the integrator at each, so that no step straddles a discontinuity.
 #[allow(clippy::too_many_arguments)]
-fn segmented<const N: usize, S: OdeSystem<N>>(
+pub(crate) fn segmented<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     settings: &crate::model::system::IntegratorSettings,
     t0: f64,
@@ -926,7 +770,7 @@ impl Recorder {
         let s = &sim.system;
         let kin = chain.kinematics(y);
         let ms = s.rocket.mass_state(t);
-        let pose = chain.rocket_pose(&kin, ms.cg_from_nose);
+        let pose = chain.rocket_pose(&kin, &s.rocket, ms.cg_from_nose);
         let wb = pose.rot.transpose() * pose.omega;
         let e = euler_321(&pose.rot);
         let lay = layout(s);

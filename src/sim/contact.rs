@@ -1,0 +1,189 @@
+//! The contact phases of one rocket on its launcher — detent → guidance → tip-off — as one
+//! sequence of `sim::chain` integrations with the phase changes located as events (DESIGN.md
+//! §1). Shared by the single-rocket trajectory driver and the salvo driver, which differ only
+//! in the chain they build and the loads on the launcher.
+
+use crate::model::environment::Environment;
+use crate::model::rocket::Rocket;
+use crate::model::system::IntegratorSettings;
+use crate::model::thrust::ThrustCurve;
+use crate::sim::chain::{BodyLoad, Chain, ChainDynamics, ChainState, MAX_JOINTS};
+use crate::sim::integrator::{Direction, Event};
+use crate::sim::trajectory::{segmented, Phase, SimError};
+
+/// The first time the thrust reaches the detent force (exact on the piecewise-linear table).
+pub fn release_time(thrust: &ThrustCurve, detent_force_n: f64) -> Result<f64, SimError> {
+    let ts = thrust.breakpoints();
+    let mut prev_t = ts[0];
+    let mut prev_f = thrust.force(prev_t);
+    if prev_f >= detent_force_n {
+        return Ok(prev_t);
+    }
+    for &t in &ts[1..] {
+        let f = thrust.force(t);
+        if f >= detent_force_n {
+            let w = (detent_force_n - prev_f) / (f - prev_f);
+            return Ok(prev_t + w * (t - prev_t));
+        }
+        prev_t = t;
+        prev_f = f;
+    }
+    Err(SimError::NeverReleased {
+        peak_n: thrust.peak(),
+        detent_n: detent_force_n,
+    })
+}
+
+/// One rocket's contact phases on a built chain (launcher joints, then the rail screw at
+/// `chain.screw` and the two tip-off joints after it). Time is the rocket's: 0 at ignition.
+pub struct ContactRun<'a> {
+    pub chain: &'a Chain,
+    pub rocket: &'a Rocket,
+    pub env: &'a Environment,
+    pub settings: &'a IntegratorSettings,
+    /// Applied loads on launcher bodies (other rockets' exhaust), in the rocket's time.
+    pub loads: &'a [BodyLoad<'a>],
+    pub detent_force_n: f64,
+    pub guidance_length_m: f64,
+    pub tipoff_length_m: f64,
+}
+
+/// Where the contact phases ended.
+pub struct ContactEnd {
+    pub t_release: f64,
+    pub tipoff_start: Option<f64>,
+    /// Last contact (end of guidance or of tip-off), s.
+    pub t: f64,
+    pub y: ChainState,
+    pub steps: usize,
+    pub evals: usize,
+}
+
+impl ContactRun<'_> {
+    /// Free joints in a phase: the launcher's free joints, plus the rail screw while sliding,
+    /// plus the two tip-off rotations during tip-off.
+    pub fn free_mask(&self, phase: Phase) -> [bool; MAX_JOINTS] {
+        let screw = self.chain.screw;
+        let mut free = [false; MAX_JOINTS];
+        for (f, joint) in free.iter_mut().zip(&self.chain.joints).take(screw) {
+            *f = joint.free;
+        }
+        match phase {
+            Phase::Detent | Phase::FreeFlight => {}
+            Phase::Guidance => free[screw] = true,
+            Phase::TipOff => {
+                free[screw] = true;
+                free[screw + 1] = true;
+                free[screw + 2] = true;
+            }
+        }
+        free
+    }
+
+    pub fn dynamics(&self, phase: Phase, thrust_on: bool) -> ChainDynamics<'_> {
+        ChainDynamics {
+            chain: self.chain,
+            free: self.free_mask(phase),
+            rocket: self.rocket,
+            env: self.env,
+            thrust_on,
+            with_rocket: true,
+            loads: self.loads,
+        }
+    }
+
+    /// Fly detent, guidance and tip-off from `y0` at ignition. The observer sees every accepted
+    /// step with its phase.
+    pub fn fly(
+        &self,
+        y0: ChainState,
+        observer: &mut dyn FnMut(Phase, f64, &ChainState),
+    ) -> Result<ContactEnd, SimError> {
+        let settings = self.settings;
+        let knots = self.rocket.thrust.breakpoints();
+        let t_release = release_time(&self.rocket.thrust, self.detent_force_n)?;
+        let mut y = y0;
+        let mut steps = 0;
+        let mut evals = 0;
+
+        // Detent: rocket held, launcher already responding to the misalignment torque.
+        let det = self.dynamics(Phase::Detent, true);
+        let mut t = 0.0;
+        if t_release > 0.0 {
+            let out = segmented(
+                &det,
+                settings,
+                0.0,
+                y,
+                t_release,
+                knots,
+                &[],
+                &mut |t, y| observer(Phase::Detent, t, y),
+            )
+            .map_err(|e| SimError::Integration {
+                phase: "detent",
+                source: e,
+            })?;
+            y = out.y;
+            t = out.t;
+            steps += out.steps;
+            evals += out.rhs_evals;
+        } else {
+            observer(Phase::Detent, 0.0, &y);
+        }
+
+        // Guidance, then tip-off: slide (and turn, on helical rails) to the phase's travel.
+        let screw = self.chain.screw;
+        let mut tipoff_start = None;
+        let mut stages = vec![(Phase::Guidance, self.guidance_length_m)];
+        if self.tipoff_length_m > 0.0 {
+            stages.push((Phase::TipOff, self.guidance_length_m + self.tipoff_length_m));
+        }
+        for (phase, travel) in stages {
+            if phase == Phase::TipOff {
+                tipoff_start = Some(t);
+            }
+            let g_end = move |_t: f64, y: &ChainState| y[screw] - travel;
+            let ev = [Event {
+                g: &g_end,
+                direction: Direction::Rising,
+                terminal: true,
+            }];
+            let dynamics = self.dynamics(phase, true);
+            let out = segmented(
+                &dynamics,
+                settings,
+                t,
+                y,
+                t + 60.0,
+                knots,
+                &ev,
+                &mut |t, y| observer(phase, t, y),
+            )
+            .map_err(|e| SimError::Integration {
+                phase: phase.name(),
+                source: e,
+            })?;
+            steps += out.steps;
+            evals += out.rhs_evals;
+            if out.event.is_none() {
+                return Err(SimError::Stalled {
+                    phase: phase.name(),
+                    target_m: travel,
+                    t_s: out.t,
+                });
+            }
+            y = out.y;
+            t = out.t;
+            y[screw] = travel;
+        }
+        Ok(ContactEnd {
+            t_release,
+            tipoff_start,
+            t,
+            y,
+            steps,
+            evals,
+        })
+    }
+}
