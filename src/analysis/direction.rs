@@ -202,8 +202,11 @@ mod tests {
             offset_z: 0.002,
             mu2: 0.003,
             mu3: -0.001,
+            cg_offset_y: 0.004,
+            cg_offset_z: 0.0,
         };
         let r = rotated(&im, std::f64::consts::FRAC_PI_2);
+        assert!(r.cg_offset_y.abs() < 1e-18 && (r.cg_offset_z - 0.004).abs() < 1e-18);
         assert!(r.alpha_y.abs() < 1e-18 && (r.alpha_z - 0.01).abs() < 1e-18);
         let back = rotated(&r, -std::f64::consts::FRAC_PI_2);
         assert!((back.offset_y - im.offset_y).abs() < 1e-18 && (back.mu3 - im.mu3).abs() < 1e-18);
