@@ -246,7 +246,9 @@ fn detent_phase_launcher_matches_e8() {
         sys.rail.twist = RailTwist::Straight;
         sys.rail.roll_at_eog_rad = 0.0;
         sys.detent_force_n = 0.6 * f1; // release at 0.06 s
-        let LauncherModel::Pivot(ref mut l) = sys.launcher;
+        let LauncherModel::Pivot(ref mut l) = sys.launcher else {
+            panic!("pivot launcher expected")
+        };
         l.pitch.free = axis == "pitch";
         l.yaw.free = axis == "yaw";
         l.pitch.damping_ratio = 0.0;

@@ -27,7 +27,9 @@ fn tight() -> Tolerances {
 #[test]
 fn chain_conserves_energy_without_damping_or_thrust() {
     let mut sys = common::load(common::TIPOFF).system;
-    let LauncherModel::Pivot(ref mut l) = sys.launcher;
+    let LauncherModel::Pivot(ref mut l) = sys.launcher else {
+        panic!("pivot launcher expected")
+    };
     l.pitch.damping_ratio = 0.0;
     l.yaw.damping_ratio = 0.0;
     l.pitch.frequency_hz = 12.0;

@@ -5,4 +5,5 @@ pub mod deviation;
 pub mod direction;
 pub mod history;
 pub mod linear;
+pub mod salvo;
 pub mod sweep;

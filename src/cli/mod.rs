@@ -5,6 +5,7 @@
 //! error) or an output that could not be written.
 
 mod linearize;
+mod salvo;
 mod simulate;
 mod solve;
 mod sweep;

@@ -20,6 +20,9 @@ pub fn run(
     for (k, v) in parse_sets(sets)? {
         doc.set(&k, v).map_err(|e| Failure::input(e.to_string()))?;
     }
+    if doc.is_salvo() {
+        return super::salvo::simulate(&doc, json, csv, rigid, nominal);
+    }
     let p = doc.validate().map_err(|e| Failure::input(e.to_string()))?;
     // With `spin_at_eog_hz` the rail twist is found by flying the rocket up the rail; say which
     // key that was when it fails (a detent that never releases already names its own key).

@@ -41,6 +41,14 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     for (k, v) in parse_sets(a.sets)? {
         doc.set(&k, v).map_err(|e| Failure::input(e.to_string()))?;
     }
+    if doc.is_salvo() {
+        if a.measure.is_some() || a.robust.is_some() {
+            return Err(Failure::input(
+                "--measure and --robust apply to single-rocket problems; a salvo sweep reports the tube-exit spreads",
+            ));
+        }
+        return super::salvo::sweep(&doc, a.param, (a.from, a.to, a.step), a.json, a.csv);
+    }
     let p = doc.validate().map_err(|e| Failure::input(e.to_string()))?;
     let measure = match a.measure {
         Some(m) => Measure::parse(m).ok_or_else(|| {

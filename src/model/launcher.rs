@@ -171,18 +171,23 @@ impl Launcher for PivotLauncher {
 #[derive(Clone, Debug, PartialEq)]
 pub enum LauncherModel {
     Pivot(PivotLauncher),
+    /// A multiple launcher on a transport vehicle (Christensen & Richardson 1977), with the
+    /// rail of its active tube.
+    Vehicle(crate::model::vehicle_launcher::VehicleLauncher),
 }
 
 impl LauncherModel {
     pub fn chain(&self) -> LauncherChain {
         match self {
             LauncherModel::Pivot(p) => p.chain(),
+            LauncherModel::Vehicle(v) => v.chain(),
         }
     }
 
     pub fn locked(&self) -> LauncherModel {
         match self {
             LauncherModel::Pivot(p) => LauncherModel::Pivot(p.locked()),
+            LauncherModel::Vehicle(v) => LauncherModel::Vehicle(v.locked()),
         }
     }
 }

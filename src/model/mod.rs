@@ -4,6 +4,8 @@ pub mod atmosphere;
 pub mod environment;
 pub mod launcher;
 pub mod rocket;
+pub mod salvo;
 pub mod system;
 pub mod table;
 pub mod thrust;
+pub mod vehicle_launcher;

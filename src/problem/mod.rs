@@ -6,6 +6,7 @@
 //! key by its dotted name ([`ProblemDoc::with`]) and re-validate.
 
 pub(crate) mod raw;
+pub mod salvo;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -32,6 +33,14 @@ pub struct Problem {
     pub analysis: AnalysisSettings,
     /// The `[design]` section, when the problem is to be solved.
     pub design: Option<crate::optimize::design::DesignSpec>,
+}
+
+/// A validated salvo problem.
+#[derive(Clone, Debug)]
+pub struct SalvoProblem {
+    pub name: String,
+    pub description: String,
+    pub salvo: crate::model::salvo::Salvo,
 }
 
 /// How deviations are summarised (problem table `[analysis]`).
@@ -244,6 +253,23 @@ impl ProblemDoc {
     pub fn validate(&self) -> Result<Problem, ProblemError> {
         let raw = raw::deserialize(&self.value, &self.source)?;
         validate::build(raw, &self.base_dir)
+    }
+
+    /// A salvo problem (multiple launcher) has a `[salvo]` table.
+    pub fn is_salvo(&self) -> bool {
+        self.value.contains_key("salvo")
+    }
+
+    pub fn validate_salvo(&self) -> Result<SalvoProblem, ProblemError> {
+        let v = toml::Value::Table(self.value.clone());
+        let raw: salvo::RawSalvoProblem =
+            serde_path_to_error::deserialize(v).map_err(|e| raw::path_error(e, &self.source))?;
+        let (name, description, salvo) = salvo::build(raw, &self.base_dir)?;
+        Ok(SalvoProblem {
+            name,
+            description,
+            salvo,
+        })
     }
 
     pub fn source(&self) -> &str {

@@ -7,7 +7,12 @@ use super::validate::ProblemError;
 
 pub fn deserialize(value: &toml::Table, source: &str) -> Result<RawProblem, ProblemError> {
     let v = toml::Value::Table(value.clone());
-    serde_path_to_error::deserialize(v).map_err(|e| {
+    serde_path_to_error::deserialize(v).map_err(|e| path_error(e, source))
+}
+
+/// A schema error naming the dotted field.
+pub fn path_error(e: serde_path_to_error::Error<toml::de::Error>, source: &str) -> ProblemError {
+    {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let msg = inner.message().to_string();
@@ -28,7 +33,7 @@ pub fn deserialize(value: &toml::Table, source: &str) -> Result<RawProblem, Prob
             field,
             message: format!("{source}: {msg}"),
         }
-    })
+    }
 }
 
 #[derive(Deserialize, Debug, Clone)]

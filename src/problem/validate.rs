@@ -6,7 +6,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use super::raw::{RawProblem, RawRocket};
+use super::raw::{RawEnvironment, RawIntegrator, RawProblem, RawRocket};
 use super::Problem;
 use crate::model::aero::Aero;
 use crate::model::atmosphere::Atmosphere;
@@ -54,18 +54,18 @@ impl fmt::Display for ProblemError {
 
 impl std::error::Error for ProblemError {}
 
-type R<T> = Result<T, ProblemError>;
+pub(super) type R<T> = Result<T, ProblemError>;
 
 /// Allowed interval for a number; `open_*` excludes the end point.
 #[derive(Clone, Copy)]
-struct Range {
-    lo: f64,
-    hi: f64,
-    open_lo: bool,
-    open_hi: bool,
+pub(super) struct Range {
+    pub(super) lo: f64,
+    pub(super) hi: f64,
+    pub(super) open_lo: bool,
+    pub(super) open_hi: bool,
 }
 
-const fn positive() -> Range {
+pub(super) const fn positive() -> Range {
     Range {
         lo: 0.0,
         hi: f64::INFINITY,
@@ -73,7 +73,7 @@ const fn positive() -> Range {
         open_hi: true,
     }
 }
-const fn non_negative() -> Range {
+pub(super) const fn non_negative() -> Range {
     Range {
         lo: 0.0,
         hi: f64::INFINITY,
@@ -81,7 +81,7 @@ const fn non_negative() -> Range {
         open_hi: true,
     }
 }
-const fn closed(lo: f64, hi: f64) -> Range {
+pub(super) const fn closed(lo: f64, hi: f64) -> Range {
     Range {
         lo,
         hi,
@@ -89,7 +89,7 @@ const fn closed(lo: f64, hi: f64) -> Range {
         open_hi: false,
     }
 }
-const fn any() -> Range {
+pub(super) const fn any() -> Range {
     Range {
         lo: f64::NEG_INFINITY,
         hi: f64::INFINITY,
@@ -126,7 +126,7 @@ impl fmt::Display for Range {
     }
 }
 
-fn check(field: &str, v: f64, r: Range) -> R<f64> {
+pub(super) fn check(field: &str, v: f64, r: Range) -> R<f64> {
     let ok = v.is_finite()
         && (if r.open_lo { v > r.lo } else { v >= r.lo })
         && (if r.open_hi { v < r.hi } else { v <= r.hi });
@@ -148,7 +148,7 @@ fn check_rel(field: &str, v: f64, r: Range, note: &str) -> R<f64> {
     })
 }
 
-fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
+pub(super) fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
     if x.len() != y.len() {
         return Err(ProblemError::field(
             field_y,
@@ -181,7 +181,7 @@ fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
     })
 }
 
-fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
+pub(super) fn rocket(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
     let m0 = check("rocket.mass_ignition_kg", r.mass_ignition_kg, positive())?;
     let mb = check_rel(
         "rocket.mass_burnout_kg",
@@ -410,6 +410,146 @@ fn mach_table(fx: &str, x: Vec<f64>, fy: &str, y: Vec<f64>) -> R<Table1> {
         ));
     }
     table(fx, x, fy, y)
+}
+
+pub(super) fn environment(e: RawEnvironment) -> R<Environment> {
+    // Each atmosphere ignores the other's keys, but they must still be sensible numbers.
+    let density = check("environment.density_kgm3", e.density_kgm3, positive());
+    let temperature = check("environment.temperature_k", e.temperature_k, positive());
+    let site_altitude = check(
+        "environment.site_altitude_m",
+        e.site_altitude_m,
+        closed(-500.0, 80_000.0),
+    );
+    let atmosphere = match e.atmosphere.as_str() {
+        "constant" => {
+            let a = Atmosphere::Constant {
+                density_kgm3: density?,
+                temperature_k: temperature?,
+            };
+            site_altitude?;
+            a
+        }
+        "us1976" => {
+            let a = Atmosphere::Standard1976 {
+                site_altitude_m: site_altitude?,
+            };
+            density?;
+            temperature?;
+            a
+        }
+        other => {
+            return Err(ProblemError::field(
+                "environment.atmosphere",
+                format!("'{other}' is not a known atmosphere (allowed: \"constant\", \"us1976\")"),
+            ))
+        }
+    };
+    for (i, w) in e.wind_mps.iter().enumerate() {
+        check(
+            &format!("environment.wind_mps[{i}]"),
+            *w,
+            closed(-500.0, 500.0),
+        )?;
+    }
+    let g = check("environment.g_mps2", e.g_mps2, closed(0.0, 100.0))?;
+    let gravity = match e.gravity.as_str() {
+        "flat" => Gravity::Flat { g },
+        "inverse_square" => Gravity::InverseSquare { g_surface: g },
+        "none" => Gravity::None,
+        other => {
+            return Err(ProblemError::field(
+                "environment.gravity",
+                format!("'{other}' is not a gravity model (allowed: \"flat\", \"inverse_square\", \"none\")"),
+            ))
+        }
+    };
+    let env = Environment {
+        atmosphere,
+        wind_mps: Vector3::from(e.wind_mps),
+        gravity,
+        pivot_height_m: check(
+            "environment.pivot_height_m",
+            e.pivot_height_m,
+            closed(-1000.0, 10_000.0),
+        )?,
+    };
+    Ok(env)
+}
+
+pub(super) fn integrator(ig: RawIntegrator) -> R<(Method, Tolerances)> {
+    let tolerances = Tolerances {
+        rtol: check(
+            "integrator.rtol",
+            ig.rtol,
+            Range {
+                lo: 1e-14,
+                hi: 1e-2,
+                open_lo: false,
+                open_hi: false,
+            },
+        )?,
+        atol: check(
+            "integrator.atol",
+            ig.atol,
+            Range {
+                lo: 0.0,
+                hi: 1.0,
+                open_lo: true,
+                open_hi: false,
+            },
+        )?,
+        h_max: match ig.h_max_s {
+            Some(h) => check("integrator.h_max_s", h, positive())?,
+            None => f64::INFINITY,
+        },
+        max_steps: if ig.max_steps == 0 {
+            return Err(ProblemError::field(
+                "integrator.max_steps",
+                "value 0 is outside the allowed range [1, ∞)".into(),
+            ));
+        } else {
+            ig.max_steps as usize
+        },
+        ..Tolerances::default()
+    };
+    let rk4_step = |h: f64| {
+        check(
+            "integrator.rk4_step_s",
+            h,
+            Range {
+                lo: 0.0,
+                hi: 1.0,
+                open_lo: true,
+                open_hi: false,
+            },
+        )
+    };
+    let method = match ig.method.as_str() {
+        "dopri5" => {
+            // Ignored by dopri5, but it must still be a sensible number.
+            if let Some(h) = ig.rk4_step_s {
+                rk4_step(h)?;
+            }
+            Method::DormandPrince
+        }
+        "rk4" => {
+            let h = ig.rk4_step_s.ok_or_else(|| {
+                ProblemError::field(
+                    "integrator.rk4_step_s",
+                    "missing (integrator.method = \"rk4\")".into(),
+                )
+            })?;
+            Method::Rk4 { step: rk4_step(h)? }
+        }
+        other => {
+            return Err(ProblemError::field(
+                "integrator.method",
+                format!("'{other}' is not an integrator (allowed: \"dopri5\", \"rk4\")"),
+            ))
+        }
+    };
+    Ok((method, tolerances))
 }
 
 pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
@@ -726,68 +866,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         closed(-1000.0, 1000.0),
     )?;
 
-    let e = p.environment;
-    // Each atmosphere ignores the other's keys, but they must still be sensible numbers.
-    let density = check("environment.density_kgm3", e.density_kgm3, positive());
-    let temperature = check("environment.temperature_k", e.temperature_k, positive());
-    let site_altitude = check(
-        "environment.site_altitude_m",
-        e.site_altitude_m,
-        closed(-500.0, 80_000.0),
-    );
-    let atmosphere = match e.atmosphere.as_str() {
-        "constant" => {
-            let a = Atmosphere::Constant {
-                density_kgm3: density?,
-                temperature_k: temperature?,
-            };
-            site_altitude?;
-            a
-        }
-        "us1976" => {
-            let a = Atmosphere::Standard1976 {
-                site_altitude_m: site_altitude?,
-            };
-            density?;
-            temperature?;
-            a
-        }
-        other => {
-            return Err(ProblemError::field(
-                "environment.atmosphere",
-                format!("'{other}' is not a known atmosphere (allowed: \"constant\", \"us1976\")"),
-            ))
-        }
-    };
-    for (i, w) in e.wind_mps.iter().enumerate() {
-        check(
-            &format!("environment.wind_mps[{i}]"),
-            *w,
-            closed(-500.0, 500.0),
-        )?;
-    }
-    let g = check("environment.g_mps2", e.g_mps2, closed(0.0, 100.0))?;
-    let gravity = match e.gravity.as_str() {
-        "flat" => Gravity::Flat { g },
-        "inverse_square" => Gravity::InverseSquare { g_surface: g },
-        "none" => Gravity::None,
-        other => {
-            return Err(ProblemError::field(
-                "environment.gravity",
-                format!("'{other}' is not a gravity model (allowed: \"flat\", \"inverse_square\", \"none\")"),
-            ))
-        }
-    };
-    let env = Environment {
-        atmosphere,
-        wind_mps: Vector3::from(e.wind_mps),
-        gravity,
-        pivot_height_m: check(
-            "environment.pivot_height_m",
-            e.pivot_height_m,
-            closed(-1000.0, 10_000.0),
-        )?,
-    };
+    let env = environment(p.environment)?;
 
     let launch = Launch {
         elevation_rad: check(
@@ -864,78 +943,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         }
     };
 
-    let ig = p.integrator;
-    let tolerances = Tolerances {
-        rtol: check(
-            "integrator.rtol",
-            ig.rtol,
-            Range {
-                lo: 1e-14,
-                hi: 1e-2,
-                open_lo: false,
-                open_hi: false,
-            },
-        )?,
-        atol: check(
-            "integrator.atol",
-            ig.atol,
-            Range {
-                lo: 0.0,
-                hi: 1.0,
-                open_lo: true,
-                open_hi: false,
-            },
-        )?,
-        h_max: match ig.h_max_s {
-            Some(h) => check("integrator.h_max_s", h, positive())?,
-            None => f64::INFINITY,
-        },
-        max_steps: if ig.max_steps == 0 {
-            return Err(ProblemError::field(
-                "integrator.max_steps",
-                "value 0 is outside the allowed range [1, ∞)".into(),
-            ));
-        } else {
-            ig.max_steps as usize
-        },
-        ..Tolerances::default()
-    };
-    let rk4_step = |h: f64| {
-        check(
-            "integrator.rk4_step_s",
-            h,
-            Range {
-                lo: 0.0,
-                hi: 1.0,
-                open_lo: true,
-                open_hi: false,
-            },
-        )
-    };
-    let method = match ig.method.as_str() {
-        "dopri5" => {
-            // Ignored by dopri5, but it must still be a sensible number.
-            if let Some(h) = ig.rk4_step_s {
-                rk4_step(h)?;
-            }
-            Method::DormandPrince
-        }
-        "rk4" => {
-            let h = ig.rk4_step_s.ok_or_else(|| {
-                ProblemError::field(
-                    "integrator.rk4_step_s",
-                    "missing (integrator.method = \"rk4\")".into(),
-                )
-            })?;
-            Method::Rk4 { step: rk4_step(h)? }
-        }
-        other => {
-            return Err(ProblemError::field(
-                "integrator.method",
-                format!("'{other}' is not an integrator (allowed: \"dopri5\", \"rk4\")"),
-            ))
-        }
-    };
+    let (method, tolerances) = integrator(p.integrator)?;
 
     let an = &p.analysis;
     let measure = crate::analysis::deviation::Measure::parse(&an.measure).ok_or_else(|| {

@@ -113,6 +113,11 @@ fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 }
 
 impl Kinematics {
+    /// Orientation (frame → earth) of chain frame `i` (0 = ground, k = after joint k−1).
+    pub fn frame_rot(&self, i: usize) -> Matrix3<f64> {
+        self.frames[i].rot
+    }
+
     /// Partial angular velocity and partial velocity of world point `x` in frame `f`, joint j.
     #[inline]
     fn partials(&self, j: usize, x: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
@@ -128,6 +133,61 @@ impl Kinematics {
 }
 
 impl Chain {
+    /// A launcher's joints and bodies followed by the rail: a screw joint along the launcher's
+    /// +x starting at `rail_start` (the rocket's nose at zero travel), with lead k and roll φ₀
+    /// (Cochran 1980 App. C, φ = φ₀ + k s), then the two tip-off rotations (yaw, pitch) about
+    /// the aft support P, `tipoff_pivot_from_nose` aft of the nose (App. B, B-6…B-16).
+    pub fn with_rail(
+        launcher: crate::model::launcher::LauncherChain,
+        ground: Matrix3<f64>,
+        rail_start: Vector3<f64>,
+        lead_rad_per_m: f64,
+        roll_offset_rad: f64,
+        tipoff_pivot_from_nose: f64,
+    ) -> Chain {
+        let screw = launcher.joints.len();
+        let mut joints = launcher.joints;
+        joints.push(Joint {
+            name: "rail",
+            kind: JointKind::Screw { lead_rad_per_m },
+            axis: Vector3::x(),
+            point: rail_start,
+            offset: roll_offset_rad,
+            stiffness: 0.0,
+            damping: 0.0,
+            free: false,
+        });
+        let p = tipoff_pivot_from_nose;
+        let mut tz = Joint::revolute("tipoff_yaw", Vector3::z(), Vector3::new(-p, 0.0, 0.0));
+        tz.free = false;
+        let mut ty = Joint::revolute("tipoff_pitch", Vector3::y(), Vector3::zeros());
+        ty.free = false;
+        joints.push(tz);
+        joints.push(ty);
+        Chain {
+            joints,
+            launcher_bodies: launcher.bodies,
+            ground,
+            screw,
+            nose_in_rocket_frame: p,
+        }
+    }
+
+    /// A launcher alone (no rail, no rocket): the chain between the rockets of a salvo.
+    pub fn launcher_only(
+        launcher: crate::model::launcher::LauncherChain,
+        ground: Matrix3<f64>,
+    ) -> Chain {
+        let screw = launcher.joints.len();
+        Chain {
+            joints: launcher.joints,
+            launcher_bodies: launcher.bodies,
+            ground,
+            screw,
+            nose_in_rocket_frame: 0.0,
+        }
+    }
+
     pub fn n_joints(&self) -> usize {
         self.joints.len()
     }

@@ -9,7 +9,6 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, SVector, Vector3};
 use serde::Serialize;
 
-use crate::model::launcher::{Joint, JointKind};
 use crate::model::system::{EndCondition, RailTwist, System};
 use crate::sim::chain::{Chain, ChainState, MAX_JOINTS};
 use crate::sim::contact::ContactRun;
@@ -261,9 +260,7 @@ impl Simulator {
                         ..crate::sim::integrator::Tolerances::default()
                     },
                 };
-                let mut lead = 0.0;
-                let mut converged = false;
-                for _ in 0..50 {
+                let lead = crate::sim::contact::lead_for_spin(spin_hz, &mut |lead| {
                     let probe = Simulator {
                         system: reference.clone(),
                         rail: ResolvedRail {
@@ -271,23 +268,8 @@ impl Simulator {
                             offset: rail.roll_at_eog_rad - lead * total,
                         },
                     };
-                    let eog = probe.fly_contact(false)?.eog;
-                    let v = eog.pose.velocity.norm();
-                    let new_lead = 2.0 * PI * spin_hz / v;
-                    // 1e-10 relative: well above the noise of event location at rtol 1e-12, far below
-                    // any spin accuracy that matters (1e-9 Hz at 14 Hz).
-                    let done = (new_lead - lead).abs() <= 1e-10 * new_lead.abs().max(1e-300);
-                    lead = new_lead;
-                    if done {
-                        converged = true;
-                        break;
-                    }
-                }
-                if !converged {
-                    return Err(SimError::Rail(format!(
-                        "the twist for a {spin_hz} Hz spin at EOG did not converge"
-                    )));
-                }
+                    Ok(probe.fly_contact(false)?.eog.pose.velocity.norm())
+                })?;
                 ResolvedRail {
                     lead,
                     offset: rail.roll_at_eog_rad - lead * total,
@@ -325,37 +307,17 @@ impl Simulator {
     pub fn chain(&self) -> Chain {
         let s = &self.system;
         let lc = s.launcher.chain();
-        let mut joints = lc.joints.clone();
-        let cg0 = s.rocket.cg_from_nose_m.ignition;
         // Nose position on the launch axis at ignition: the CM is pivot_to_cg aft of O.
-        let nose0 = -s.pivot_to_cg_m + cg0;
-        joints.push(Joint {
-            name: "rail",
-            kind: JointKind::Screw {
-                lead_rad_per_m: self.rail.lead,
-            },
-            axis: Vector3::x(),
-            point: lc.rail_origin + Vector3::new(nose0, 0.0, 0.0),
-            offset: self.rail.offset,
-            stiffness: 0.0,
-            damping: 0.0,
-            free: false,
-        });
-        let p = s.rail.tipoff_pivot_from_nose_m;
-        let mut tz = Joint::revolute("tipoff_yaw", Vector3::z(), Vector3::new(-p, 0.0, 0.0));
-        tz.free = false;
-        let mut ty = Joint::revolute("tipoff_pitch", Vector3::y(), Vector3::zeros());
-        ty.free = false;
-        joints.push(tz);
-        joints.push(ty);
-        let screw = lc.joints.len();
-        Chain {
-            joints,
-            launcher_bodies: lc.bodies,
-            ground: launch_frame(s.launch.elevation_rad, s.launch.azimuth_rad),
-            screw,
-            nose_in_rocket_frame: p,
-        }
+        let nose0 = -s.pivot_to_cg_m + s.rocket.cg_from_nose_m.ignition;
+        let start = lc.rail_origin + Vector3::new(nose0, 0.0, 0.0);
+        Chain::with_rail(
+            lc,
+            launch_frame(s.launch.elevation_rad, s.launch.azimuth_rad),
+            start,
+            self.rail.lead,
+            self.rail.offset,
+            s.rail.tipoff_pivot_from_nose_m,
+        )
     }
 
     fn contact_run<'a>(&'a self, chain: &'a Chain) -> ContactRun<'a> {
