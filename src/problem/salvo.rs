@@ -207,12 +207,14 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
             "yaw" => &mut free_yaw,
             "vehicle_pitch" => &mut free_base,
             "pod_pitch" => &mut free_pod,
-            other => return Err(ProblemError::field(
-                &format!("launcher.free_axes[{i}]"),
-                format!(
+            other => {
+                return Err(ProblemError::field(
+                    &format!("launcher.free_axes[{i}]"),
+                    format!(
                     "'{other}' is not an axis (allowed: \"yaw\", \"vehicle_pitch\", \"pod_pitch\")"
                 ),
-            )),
+                ))
+            }
         };
         if *slot {
             return Err(ProblemError::field(

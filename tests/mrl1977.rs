@@ -1,0 +1,311 @@
+//! The multiple-rocket launcher of Christensen & Richardson 1977 (problems/mrl1977_*.toml):
+//! the "Rocket Only" rows by the simulator itself, the per-departure pod frequency, the trends
+//! of Tables C-5, C-6 and C-11, determinism and bad salvo input.
+
+use std::path::Path;
+
+use launchopt::analysis::salvo::{fire, SalvoReport};
+use launchopt::problem::ProblemDoc;
+use launchopt::sim::salvo::SalvoSimulator;
+
+fn doc(name: &str) -> ProblemDoc {
+    ProblemDoc::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("problems")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn run(d: &ProblemDoc) -> SalvoReport {
+    let p = d.validate_salvo().unwrap();
+    fire(&p.name, &SalvoSimulator::new(p.salvo).unwrap()).unwrap()
+}
+
+fn mil(x: f64) -> f64 {
+    x * 1e3
+}
+
+/// Tables C-12…C-15, "Rocket Only": rigid launcher, no aerodynamics, one rocket with r₁ and r₂
+/// in one plane; 2Φ and 2Φ̇ are twice the transverse angle and rate at tube exit. The report's
+/// values come from the §IV closed form with t = 0.039 s, which the bundled tube length
+/// reproduces; 1 % is the tolerance (the table prints 3 significant figures).
+#[test]
+fn rocket_only_rows_of_tables_c12_to_c15() {
+    // (spin rps, [(r1 ft, r2 ft, 2Φ mil, 2Φ̇ mil/s)])
+    let tables: [(f64, [(f64, f64, f64, f64); 4]); 4] = [
+        (
+            0.0,
+            [
+                (0.0033, 0.0028, 1.72, 88.8),
+                (0.0065, 0.0055, 3.45, 177.6),
+                (0.0098, 0.0083, 5.15, 265.4),
+                (0.0130, 0.011, 6.88, 354.2),
+            ],
+        ),
+        (
+            3.0,
+            [
+                (0.0033, 0.0028, 1.7, 86.8),
+                (0.0065, 0.0055, 3.4, 173.7),
+                (0.0098, 0.0083, 5.1, 259.5),
+                (0.0130, 0.011, 6.8, 346.3),
+            ],
+        ),
+        (
+            6.0,
+            [
+                (0.0033, 0.0028, 1.62, 81.1),
+                (0.0065, 0.0055, 3.25, 162.2),
+                (0.0098, 0.0083, 4.85, 242.3),
+                (0.0130, 0.011, 6.48, 323.4),
+            ],
+        ),
+        (
+            9.0,
+            [
+                (0.0033, 0.0028, 1.51, 72.0),
+                (0.0065, 0.0055, 3.01, 144.0),
+                (0.0098, 0.0083, 4.50, 215.0),
+                (0.0130, 0.011, 6.00, 287.0),
+            ],
+        ),
+    ];
+    for (spin, rows) in tables {
+        for (r1, r2_printed, phi2, rate2) in rows {
+            // The rows are computed for the printed angular misalignment (r₁ + r₂)/d of the
+            // first column (0.86, 1.72, 2.57, 3.43 mil), which rounds the offsets' own ratio
+            // (0.871 mil for the first row): r₂ is set to give exactly that angle.
+            let alpha =
+                [0.86e-3, 1.72e-3, 2.57e-3, 3.43e-3][rows.iter().position(|r| r.0 == r1).unwrap()];
+            let r2 = alpha * 7.0 - r1;
+            assert!((r2 - r2_printed).abs() < 2e-4);
+            let mut d = doc("mrl1977_8p5in.toml");
+            d.set("rail.spin_at_launch_hz", spin).unwrap();
+            d.set_value("launcher.free_axes", toml::Value::Array(vec![]))
+                .unwrap();
+            d.remove("salvo.impingement");
+            d.remove("salvo.imperfections.mass_offset_max_m");
+            d.remove("salvo.imperfections.thrust_offset_m");
+            d.remove("salvo.imperfections.seed");
+            let one = |x: f64| toml::Value::Array(vec![toml::Value::Float(x)]);
+            d.set_value("salvo.imperfections.mass_offsets_m", one(r1 * 0.3048))
+                .unwrap();
+            d.set_value("salvo.imperfections.thrust_offsets_m", one(r2 * 0.3048))
+                .unwrap();
+            d.set_value("salvo.imperfections.planes_deg", one(0.0))
+                .unwrap();
+            d.set_value(
+                "salvo.order",
+                toml::Value::Array(vec![toml::Value::Integer(0)]),
+            )
+            .unwrap();
+            d.set("salvo.ripples", 1.0).unwrap();
+            let r = run(&d);
+            let a = r.rockets[0].at_exit;
+            let phi = 2.0 * mil(a.theta_rad.hypot(a.psi_rad));
+            let rate = 2.0 * mil(a.theta_rate_radps.hypot(a.psi_rate_radps));
+            assert!(
+                (phi / phi2 - 1.0).abs() < 0.01,
+                "{spin} rps, r1 {r1}: 2Φ {phi:.3} mil vs {phi2}"
+            );
+            assert!(
+                (rate / rate2 - 1.0).abs() < 0.01,
+                "{spin} rps, r1 {r1}: 2Φ̇ {rate:.2} mil/s vs {rate2}"
+            );
+        }
+    }
+}
+
+/// Table 2 and §VI: the 6-in. pod, 14,000 slug ft² loaded and 3000 empty about the trunnion,
+/// goes from 3.7 Hz towards 8 Hz as the rockets leave; each departure's frequency is
+/// √(K/I_k) with I_k summed here independently from Table 1 (I_T + m r² per rocket).
+#[test]
+fn pod_frequency_rises_per_departure() {
+    let r = run(&doc("mrl1977_6in.toml"));
+    let (m, it, cg_to_aft): (f64, f64, f64) = (79.379, 50.165, 1.6764);
+    let (breech, empty): (f64, f64) = (-0.1168, 4067.5);
+    let rows: [f64; 6] = [1.8288, 1.524, 1.2192, 0.9144, 0.6096, 0.3048];
+    let k = 14_000.0 * 1.35582 * (2.0 * std::f64::consts::PI * 3.7f64).powi(2);
+    let mut loaded = vec![true; 42];
+    let per_rocket = |tube: usize| it + m * ((breech + cg_to_aft).powi(2) + rows[tube / 7].powi(2));
+    for f in r.rockets.iter().filter(|f| f.ripple == 0) {
+        loaded[f.tube] = false;
+        let i: f64 = empty + (0..42).filter(|&t| loaded[t]).map(per_rocket).sum::<f64>();
+        let expect = (k / i).sqrt() / (2.0 * std::f64::consts::PI);
+        assert!(
+            (f.pod_frequency_after_hz / expect - 1.0).abs() < 2e-3,
+            "firing {}: {} vs {expect}",
+            f.firing,
+            f.pod_frequency_after_hz
+        );
+    }
+    assert!((r.pod_frequency_loaded_hz - 3.7).abs() < 1e-6);
+    assert!(
+        (r.pod_frequency_after_hz - 8.0).abs() < 0.05,
+        "{}",
+        r.pod_frequency_after_hz
+    );
+    let first = r
+        .rockets
+        .iter()
+        .find(|f| f.ripple == 0 && f.firing == 0)
+        .unwrap();
+    assert!(first.pod_frequency_after_hz > 3.7 && first.pod_frequency_after_hz < 3.8);
+}
+
+/// Table C-5: the spread grows with the misalignment (r₁ and r₂ scaled together) roughly
+/// linearly, with a launcher-only intercept at 0 % (the report: ψ 0.77 → 3.3 mil).
+#[test]
+fn spread_is_linear_in_misalignment_with_a_launcher_intercept() {
+    let mut psi = Vec::new();
+    for k in [0.0, 0.3, 0.6, 1.0] {
+        let mut d = doc("mrl1977_6in.toml");
+        d.set("salvo.imperfections.mass_offset_max_m", 0.0027432 * k)
+            .unwrap();
+        d.set("salvo.imperfections.thrust_offset_m", 0.003048 * k)
+            .unwrap();
+        psi.push(mil(run(&d).stats.measured.psi.spread));
+    }
+    assert!(psi[0] > 0.05, "launcher-only intercept {}", psi[0]);
+    assert!(psi[0] < 0.25 * psi[3]);
+    // Linear: the 30 % and 60 % points lie within 10 % of the chord from 0 to 100 %.
+    for (i, k) in [(1usize, 0.3), (2, 0.6)] {
+        let chord = psi[0] + k * (psi[3] - psi[0]);
+        assert!(
+            (psi[i] / chord - 1.0).abs() < 0.1,
+            "{k}: {} vs chord {chord}",
+            psi[i]
+        );
+    }
+}
+
+/// Table C-11 (8.5-in., exhaust profile D): the dispersion falls as the guidance length grows
+/// from 2 to 6 ft. Here the yaw attitude and yaw rate spreads fall monotonically (the report's
+/// falling rate is the pitch rate; the pitch plane here is dominated by the impingement, see
+/// reports/mrl1977.md).
+#[test]
+fn yaw_spread_falls_with_guidance_length() {
+    let mut prev: Option<(f64, f64)> = None;
+    let mut ends = Vec::new();
+    for gl_ft in [2.0, 3.0, 4.0, 5.0, 6.0] {
+        let mut d = doc("mrl1977_8p5in.toml");
+        d.set("salvo.impingement.scale", 4.2).unwrap();
+        d.set("rail.guidance_length_m", gl_ft * 0.3048).unwrap();
+        let s = run(&d).stats.measured;
+        let now = (s.psi.spread, s.psi_rate.spread);
+        if let Some(p) = prev {
+            assert!(
+                now.0 < p.0,
+                "{gl_ft} ft: ψ spread {} not below {}",
+                now.0,
+                p.0
+            );
+        }
+        prev = Some(now);
+        ends.push(now.1);
+    }
+    assert!(
+        ends[4] < 0.85 * ends[0],
+        "ψ̇ spread 2 ft {} vs 6 ft {}",
+        ends[0],
+        ends[4]
+    );
+}
+
+/// Table C-6 / Figs. 24–25: over firing intervals 0.3–3 s the rate dispersions and the yaw
+/// attitude are flat; the pitch attitude peaks where the interval is one or two periods of the
+/// launcher's lowest (vehicle-pitch) mode, which the report lists as resonant intervals.
+#[test]
+fn firing_interval_sweep_is_flat_except_at_resonances() {
+    let mut pts = Vec::new();
+    for i in 0..10 {
+        let dt = 0.3 + 0.3 * i as f64;
+        let mut d = doc("mrl1977_6in.toml");
+        d.set("salvo.firing_interval_s", dt).unwrap();
+        d.set("salvo.ripples", 2.0).unwrap();
+        let r = run(&d);
+        pts.push((dt, r.stats.measured, r.resonant_intervals_s));
+    }
+    let psi: Vec<f64> = pts.iter().map(|p| p.1.psi.spread).collect();
+    let psir: Vec<f64> = pts.iter().map(|p| p.1.psi_rate.spread).collect();
+    for v in [&psi, &psir] {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
+        assert!(hi / lo < 1.15, "not flat: {v:?}");
+    }
+    let (dt_peak, _, res) = pts
+        .iter()
+        .max_by(|a, b| a.1.theta.spread.total_cmp(&b.1.theta.spread))
+        .unwrap();
+    assert!(
+        res.iter().any(|w| w.mode == 0
+            && w.periods <= 2
+            && *dt_peak >= w.from_s - 0.05
+            && *dt_peak <= w.to_s + 0.05),
+        "θ peak at {dt_peak} s outside the predicted windows {res:?}"
+    );
+}
+
+#[test]
+fn seeded_salvo_is_bitwise_deterministic_for_any_thread_count() {
+    let d = doc("mrl1977_6in.toml");
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&d));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| run(&d));
+    let a = serde_json::to_string(&one).unwrap();
+    assert_eq!(a, serde_json::to_string(&two).unwrap());
+    let mut other = d.clone();
+    other.set("salvo.imperfections.seed", 7.0).unwrap();
+    assert_ne!(
+        a,
+        serde_json::to_string(&run(&other)).unwrap(),
+        "the seed must matter"
+    );
+}
+
+#[test]
+fn bad_salvo_input_names_the_field() {
+    let cases: [(&str, toml::Value, &str); 4] = [
+        ("salvo.order", toml::Value::Array(vec![]), "salvo.order"),
+        (
+            "salvo.order",
+            toml::Value::Array(vec![toml::Value::Integer(3), toml::Value::Integer(3)]),
+            "salvo.order[1]",
+        ),
+        (
+            "salvo.order",
+            toml::Value::Array(vec![toml::Value::Integer(42)]),
+            "salvo.order[0]",
+        ),
+        (
+            "salvo.firing_interval_s",
+            toml::Value::Float(0.0),
+            "salvo.firing_interval_s",
+        ),
+    ];
+    for (key, v, field) in cases {
+        let mut d = doc("mrl1977_6in.toml");
+        d.set_value(key, v.clone()).unwrap();
+        let e = d.validate_salvo().unwrap_err();
+        assert_eq!(e.field, field, "{key} = {v}: {e}");
+    }
+    let mut d = doc("mrl1977_6in.toml");
+    d.set("salvo.firing_interval_s", -1.0).unwrap();
+    assert!(d
+        .validate_salvo()
+        .unwrap_err()
+        .to_string()
+        .contains("salvo.firing_interval_s"));
+    let mut d = doc("mrl1977_6in.toml");
+    d.set("rail.detent_force_n", 100.0).unwrap();
+    assert_eq!(d.validate_salvo().unwrap_err().field, "rail.detent_force_n");
+}
