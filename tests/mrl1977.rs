@@ -33,7 +33,9 @@ fn mil(x: f64) -> f64 {
 #[test]
 fn rocket_only_rows_of_tables_c12_to_c15() {
     // (spin rps, [(r1 ft, r2 ft, 2Φ mil, 2Φ̇ mil/s)])
-    let tables: [(f64, [(f64, f64, f64, f64); 4]); 4] = [
+    /// (r₁ ft, r₂ ft, 2Φ mil, 2Φ̇ mil/s) of one row.
+    type Row = (f64, f64, f64, f64);
+    let tables: [(f64, [Row; 4]); 4] = [
         (
             0.0,
             [
@@ -127,7 +129,7 @@ fn pod_frequency_rises_per_departure() {
     let (breech, empty): (f64, f64) = (-0.1168, 4067.5);
     let rows: [f64; 6] = [1.8288, 1.524, 1.2192, 0.9144, 0.6096, 0.3048];
     let k = 14_000.0 * 1.35582 * (2.0 * std::f64::consts::PI * 3.7f64).powi(2);
-    let mut loaded = vec![true; 42];
+    let mut loaded = [true; 42];
     let per_rocket = |tube: usize| it + m * ((breech + cg_to_aft).powi(2) + rows[tube / 7].powi(2));
     for f in r.rockets.iter().filter(|f| f.ripple == 0) {
         loaded[f.tube] = false;
