@@ -136,7 +136,7 @@ fn pod_frequency_rises_per_departure() {
         let i: f64 = empty + (0..42).filter(|&t| loaded[t]).map(per_rocket).sum::<f64>();
         let expect = (k / i).sqrt() / (2.0 * std::f64::consts::PI);
         assert!(
-            (f.pod_frequency_after_hz / expect - 1.0).abs() < 2e-3,
+            (f.pod_frequency_after_hz / expect - 1.0).abs() < 1e-4,
             "firing {}: {} vs {expect}",
             f.firing,
             f.pod_frequency_after_hz
@@ -171,11 +171,11 @@ fn spread_is_linear_in_misalignment_with_a_launcher_intercept() {
     }
     assert!(psi[0] > 0.05, "launcher-only intercept {}", psi[0]);
     assert!(psi[0] < 0.25 * psi[3]);
-    // Linear: the 30 % and 60 % points lie within 10 % of the chord from 0 to 100 %.
+    // Linear: the 30 % and 60 % points lie within 3 % of the chord from 0 to 100 %.
     for (i, k) in [(1usize, 0.3), (2, 0.6)] {
         let chord = psi[0] + k * (psi[3] - psi[0]);
         assert!(
-            (psi[i] / chord - 1.0).abs() < 0.1,
+            (psi[i] / chord - 1.0).abs() < 0.03,
             "{k}: {} vs chord {chord}",
             psi[i]
         );
@@ -242,10 +242,8 @@ fn firing_interval_sweep_is_flat_except_at_resonances() {
         .max_by(|a, b| a.1.theta.spread.total_cmp(&b.1.theta.spread))
         .unwrap();
     assert!(
-        res.iter().any(|w| w.mode == 0
-            && w.periods <= 2
-            && *dt_peak >= w.from_s - 0.05
-            && *dt_peak <= w.to_s + 0.05),
+        res.iter()
+            .any(|w| w.mode == 0 && w.periods <= 2 && *dt_peak >= w.from_s && *dt_peak <= w.to_s),
         "θ peak at {dt_peak} s outside the predicted windows {res:?}"
     );
 }
@@ -308,6 +306,156 @@ fn bad_salvo_input_names_the_field() {
         .to_string()
         .contains("salvo.firing_interval_s"));
     let mut d = doc("mrl1977_6in.toml");
+    d.set_value("tubes.column_offsets_m", toml::Value::Array(vec![]))
+        .unwrap();
+    assert_eq!(
+        d.validate_salvo().unwrap_err().field,
+        "tubes.column_offsets_m"
+    );
+    let mut d = doc("mrl1977_6in.toml");
     d.set("rail.detent_force_n", 100.0).unwrap();
     assert_eq!(d.validate_salvo().unwrap_err().field, "rail.detent_force_n");
+}
+
+/// An exhaust load F along −x at height h above a pitch joint (z = −h, z down) is a nose-up
+/// generalised force +F h (Kane: V_j·F with V_j = a × (x − c)).
+#[test]
+fn body_load_enters_as_its_moment_with_the_right_sign() {
+    use launchopt::model::launcher::{Joint, LauncherChain, LinkBody};
+    use launchopt::sim::chain::{BodyLoad, Chain, ChainDynamics, ChainState, MAX_JOINTS};
+    use nalgebra::{Matrix3, Vector3};
+    let p = doc("mrl1977_6in.toml").validate_salvo().unwrap();
+    let mut env = p.salvo.env.clone();
+    env.gravity = launchopt::model::environment::Gravity::None;
+    let mut j = Joint::revolute("pitch", Vector3::y(), Vector3::zeros());
+    j.stiffness = 1.0;
+    let chain = Chain::launcher_only(
+        LauncherChain {
+            joints: vec![j],
+            bodies: vec![LinkBody {
+                frame: 1,
+                mass: 1.0,
+                cm: Vector3::zeros(),
+                inertia: Matrix3::identity(),
+            }],
+            rail_origin: Vector3::zeros(),
+        },
+        Matrix3::identity(),
+    );
+    let (f, h) = (2000.0, 1.5);
+    let magnitude = |_t: f64| f;
+    let loads = [BodyLoad {
+        frame: 1,
+        point: Vector3::new(3.0, 0.4, -h),
+        direction: -Vector3::x(),
+        t_start: 0.0,
+        magnitude: &magnitude,
+    }];
+    let mut free = [false; MAX_JOINTS];
+    free[0] = true;
+    let dynamics = ChainDynamics {
+        chain: &chain,
+        free,
+        rocket: &p.salvo.rocket,
+        env: &env,
+        thrust_on: false,
+        with_rocket: false,
+        loads: &loads,
+    };
+    let q = dynamics.static_residual(0.0, &ChainState::zeros()).unwrap();
+    assert!((q[0] - f * h).abs() < 1e-9, "{}", q[0]);
+}
+
+/// Relaxation bias in closed form: with only the pod free, removing a bottom-row rocket of
+/// weight W whose centre of mass is x = (x_cg − h) cos 45° ahead of the trunnion raises the
+/// tubes by W x / K (nose up). 1 %: the gravity stiffness of the loaded pod is 0.6 % of K.
+#[test]
+fn relaxation_bias_is_the_static_deflection_of_the_removed_weight() {
+    let mut d = doc("mrl1977_6in.toml");
+    d.set_value(
+        "launcher.free_axes",
+        toml::Value::Array(vec![toml::Value::String("pod_pitch".into())]),
+    )
+    .unwrap();
+    d.set_value(
+        "salvo.order",
+        toml::Value::Array(vec![toml::Value::Integer(38), toml::Value::Integer(3)]),
+    )
+    .unwrap();
+    d.set("salvo.ripples", 1.0).unwrap();
+    let r = run(&d);
+    let (m, g, x_cg, h) = (79.379, 9.80665, -0.1168 + 1.6764, 0.3048);
+    let k = 14_000.0 * 1.35582 * (2.0 * std::f64::consts::PI * 3.7f64).powi(2);
+    let expect = m * g * (x_cg - h) * std::f64::consts::FRAC_1_SQRT_2 / k;
+    let bias = r.rockets[1].relaxation_bias_rad[0];
+    assert!(
+        bias > 0.0,
+        "removing weight ahead of the trunnion must raise the tubes: {bias}"
+    );
+    assert!((bias / expect - 1.0).abs() < 0.01, "{bias} vs {expect}");
+    assert_eq!(r.rockets[0].relaxation_bias_rad[0], 0.0);
+}
+
+/// Vehicle launcher (yaw, vehicle pitch, pod pitch, undamped) with a spinning rocket sliding in
+/// a tube, its centre of mass offset from the axis (r₁), no thrust, gravity on: the total
+/// energy is conserved — the centrifugal load of the offset and every coupling term of the
+/// three-joint launcher are consistent.
+#[test]
+fn vehicle_chain_with_mass_offset_conserves_energy() {
+    use launchopt::model::launcher::Launcher;
+    use launchopt::sim::chain::{Chain, ChainDynamics, ChainState, MAX_JOINTS};
+    use launchopt::sim::integrator::{integrate, Method, Tolerances};
+    use nalgebra::{Matrix3, Vector3};
+    let p = doc("mrl1977_6in.toml").validate_salvo().unwrap();
+    let mut l = p.salvo.launcher.clone();
+    l.carried.remove(0);
+    for a in [&mut l.yaw, &mut l.base_pitch, &mut l.pod_pitch] {
+        a.damping_nms_per_rad = 0.0;
+    }
+    let start = p.salvo.tubes[0] + Vector3::new(p.salvo.rocket.length_m, 0.0, 0.0);
+    let chain = Chain::with_rail(l.chain(), Matrix3::identity(), start, 1.6, 0.3, 0.0);
+    let mut rocket = p.salvo.rocket.clone();
+    rocket.imperfection.cg_offset_y = 0.003;
+    rocket.imperfection.cg_offset_z = -0.002;
+    let mut free = [false; MAX_JOINTS];
+    free[..4].fill(true);
+    let dynamics = ChainDynamics {
+        chain: &chain,
+        free,
+        rocket: &rocket,
+        env: &p.salvo.env,
+        thrust_on: false,
+        with_rocket: true,
+        loads: &[],
+    };
+    let mut y = ChainState::zeros();
+    for (j, (q, u)) in [(0.002, 0.05), (-0.003, 0.08), (0.004, -0.1), (0.2, 30.0)]
+        .into_iter()
+        .enumerate()
+    {
+        y[j] = q;
+        y[MAX_JOINTS + j] = u;
+    }
+    let gv = Vector3::new(0.0, 0.0, 9.80665);
+    let e0 = chain.energy(&y, &rocket, 0.0, &gv);
+    let mut worst: f64 = 0.0;
+    let tol = Tolerances {
+        rtol: 1e-12,
+        atol: 1e-12,
+        ..Tolerances::default()
+    };
+    integrate(
+        &dynamics,
+        Method::DormandPrince,
+        &tol,
+        0.0,
+        y,
+        0.1,
+        &[],
+        &mut |t, y| {
+            worst = worst.max((chain.energy(y, &rocket, t, &gv) - e0).abs() / e0.abs());
+        },
+    )
+    .unwrap();
+    assert!(worst < 1e-8, "relative energy drift {worst:e}");
 }

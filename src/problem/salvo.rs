@@ -295,11 +295,16 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
     let azimuth = check("launcher.azimuth_deg", l.azimuth_deg, closed(-360.0, 360.0))?.to_radians();
 
     let t = p.tubes;
-    if t.row_heights_m.is_empty() || t.column_offsets_m.is_empty() {
-        return Err(ProblemError::field(
-            "tubes.row_heights_m",
-            "the tube pattern needs at least one row and one column".into(),
-        ));
+    for (key, n) in [
+        ("tubes.row_heights_m", t.row_heights_m.len()),
+        ("tubes.column_offsets_m", t.column_offsets_m.len()),
+    ] {
+        if n == 0 {
+            return Err(ProblemError::field(
+                key,
+                "is empty: the tube pattern needs at least one row and one column".into(),
+            ));
+        }
     }
     for (i, h) in t.row_heights_m.iter().enumerate() {
         check(

@@ -490,13 +490,11 @@ impl SalvoSimulator {
             t = t_ign;
 
             // The relaxation bias: the rest attitude of this tube with the rockets fired so far
-            // gone, against the loaded aim.
-            let bias = if s.strip_relaxation_bias || record {
+            // gone, against the loaded aim (always reported; subtracted when the salvo strips it).
+            let bias = {
                 let rest = self.equilibrium(&loaded)?;
                 let a = attitude(&aim, &self.pod_rotation(&loaded, &rest), &Vector3::zeros());
                 [a.theta_rad, a.psi_rad]
-            } else {
-                [0.0, 0.0]
             };
 
             // The rocket on its rail.
