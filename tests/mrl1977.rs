@@ -158,10 +158,17 @@ fn pod_frequency_rises_per_departure() {
 
 /// Table C-5: the spread grows with the misalignment (r₁ and r₂ scaled together) roughly
 /// linearly, with a launcher-only intercept at 0 % (the report: ψ 0.77 → 3.3 mil).
+///
+/// The tube-exit yaw is a launcher-only part L plus a rocket part k R with k the scale, and
+/// the spread of such a sum is linear in k once k R dominates L; near k = 0 it bends towards
+/// the intercept (the report's own column is not straight either: 0.77, 1.63, 2.3, 3.0, 3.3).
+/// So the 30–100 % points must lie within 3 % of their least-squares line, whose intercept
+/// must be small, and the 0 % point must be a real, small, launcher-only spread.
 #[test]
 fn spread_is_linear_in_misalignment_with_a_launcher_intercept() {
+    let ks = [0.0, 0.3, 0.6, 0.8, 1.0];
     let mut psi = Vec::new();
-    for k in [0.0, 0.3, 0.6, 1.0] {
+    for k in ks {
         let mut d = doc("mrl1977_6in.toml");
         d.set("salvo.imperfections.mass_offset_max_m", 0.0027432 * k)
             .unwrap();
@@ -170,16 +177,24 @@ fn spread_is_linear_in_misalignment_with_a_launcher_intercept() {
         psi.push(mil(run(&d).stats.measured.psi.spread));
     }
     assert!(psi[0] > 0.05, "launcher-only intercept {}", psi[0]);
-    assert!(psi[0] < 0.25 * psi[3]);
-    // Linear: the 30 % and 60 % points lie within 3 % of the chord from 0 to 100 %.
-    for (i, k) in [(1usize, 0.3), (2, 0.6)] {
-        let chord = psi[0] + k * (psi[3] - psi[0]);
+    assert!(psi[0] < 0.25 * psi[4], "{psi:?}");
+    let n = 4.0;
+    let (sx, sy) = (ks[1..].iter().sum::<f64>(), psi[1..].iter().sum::<f64>());
+    let sxx: f64 = ks[1..].iter().map(|k| k * k).sum();
+    let sxy: f64 = ks[1..].iter().zip(&psi[1..]).map(|(k, p)| k * p).sum();
+    let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    let icept = (sy - slope * sx) / n;
+    for (k, p) in ks[1..].iter().zip(&psi[1..]) {
+        let line = icept + slope * k;
         assert!(
-            (psi[i] / chord - 1.0).abs() < 0.03,
-            "{k}: {} vs chord {chord}",
-            psi[i]
+            (p / line - 1.0).abs() < 0.03,
+            "{k}: {p} vs line {line} ({psi:?})"
         );
     }
+    assert!(
+        icept.abs() < 0.25 * psi[4],
+        "line intercept {icept} ({psi:?})"
+    );
 }
 
 /// Table C-11 (8.5-in., exhaust profile D): the dispersion falls as the guidance length grows
