@@ -474,3 +474,39 @@ fn vehicle_chain_with_mass_offset_conserves_energy() {
     .unwrap();
     assert!(worst < 1e-8, "relative energy drift {worst:e}");
 }
+
+/// The reproducible/random split: with perfect rockets the random part is exactly zero (the
+/// same ripple fired twice is bitwise identical); on a rigid launcher perfect rockets do not
+/// disperse at all, so the reproducible part vanishes and the random part is the measured
+/// dispersion.
+#[test]
+fn reproducible_and_random_parts_of_the_dispersion() {
+    let p = doc("mrl1977_6in.toml").validate_salvo().unwrap();
+    let nominal = fire("n", &SalvoSimulator::new(p.salvo.nominal()).unwrap()).unwrap();
+    let r = &nominal.stats.random;
+    for s in [r.theta, r.psi, r.theta_rate, r.psi_rate] {
+        assert_eq!(s.spread, 0.0);
+    }
+    assert!(
+        nominal.stats.deterministic.theta.spread > 1e-3,
+        "exhaust and relaxation move the launcher"
+    );
+    let rigid = fire("r", &SalvoSimulator::new(p.salvo.rigid()).unwrap()).unwrap();
+    let (d, m, x) = (
+        &rigid.stats.deterministic,
+        &rigid.stats.measured,
+        &rigid.stats.random,
+    );
+    for (dd, mm, xx) in [
+        (d.theta, m.theta, x.theta),
+        (d.psi, m.psi, x.psi),
+        (d.theta_rate, m.theta_rate, x.theta_rate),
+        (d.psi_rate, m.psi_rate, x.psi_rate),
+    ] {
+        assert!(dd.spread < 1e-9 * mm.spread.max(1e-3), "{dd:?}");
+        assert!(
+            (xx.spread / mm.spread - 1.0).abs() < 1e-6,
+            "{xx:?} vs {mm:?}"
+        );
+    }
+}

@@ -74,12 +74,34 @@ pub struct SalvoStats {
     pub measured: MotionStats,
     /// The raw tube-exit motion.
     pub raw: MotionStats,
+    /// The reproducible part: the measured motion of the same ripple fired with perfect
+    /// rockets (relaxation, exhaust impingement and the nominal rockets' own reactions). It is
+    /// the same in every ripple, so a per-tube aim offset (boresight) could remove it — the
+    /// report's remark that the exhaust "forcing function is reproducible" (§I h).
+    pub deterministic: MotionStats,
+    /// What remains once the reproducible part is removed rocket by rocket: measured minus the
+    /// perfect-rocket ripple's value at the same firing.
+    pub random: MotionStats,
     pub impact: Option<ImpactStats>,
 }
 
 impl SalvoStats {
-    pub fn of(rockets: &[&FiredRocket], azimuth_rad: f64) -> SalvoStats {
+    /// `nominal`: the rockets of one ripple fired with perfect rockets, indexed by firing.
+    pub fn of(rockets: &[&FiredRocket], nominal: &[FiredRocket], azimuth_rad: f64) -> SalvoStats {
         let measured: Vec<Attitude> = rockets.iter().map(|r| r.measured).collect();
+        let random: Vec<Attitude> = rockets
+            .iter()
+            .filter_map(|r| {
+                let n = nominal.iter().find(|n| n.firing == r.firing)?.measured;
+                Some(Attitude {
+                    theta_rad: r.measured.theta_rad - n.theta_rad,
+                    psi_rad: r.measured.psi_rad - n.psi_rad,
+                    theta_rate_radps: r.measured.theta_rate_radps - n.theta_rate_radps,
+                    psi_rate_radps: r.measured.psi_rate_radps - n.psi_rate_radps,
+                })
+            })
+            .collect();
+        let deterministic: Vec<Attitude> = nominal.iter().map(|r| r.measured).collect();
         let raw: Vec<Attitude> = rockets.iter().map(|r| r.at_exit).collect();
         let (s, c) = azimuth_rad.sin_cos();
         let impacts: Vec<[f64; 2]> = rockets.iter().filter_map(|r| r.impact_m).collect();
@@ -101,7 +123,71 @@ impl SalvoStats {
             rockets: rockets.len(),
             measured: MotionStats::of(&measured),
             raw: MotionStats::of(&raw),
+            deterministic: MotionStats::of(&deterministic),
+            random: MotionStats::of(&random),
             impact,
+        }
+    }
+}
+
+/// What `launchopt solve` minimises on a salvo problem (`[design] objective`), always as a
+/// ratio to the same salvo on the rigid launcher — the report's "rocket only" reference
+/// (Tables C-12…C-15).
+///
+/// Each measure is built from sample standard deviations over every rocket of every ripple,
+/// not from the report's maximum-minus-minimum spread: the spread is an extreme-value statistic
+/// of a few hundred draws, noisy and discontinuous in the design variables, while σ estimates
+/// the same dispersion (the report takes spread ≈ 6σ, §VI) with far less sampling noise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SalvoMeasure {
+    /// √(σ_θ² + σ_ψ²) of the measured tube-exit attitude, rad.
+    ExitAttitude,
+    /// √(σ_θ̇² + σ_ψ̇²) of the measured tube-exit angular rate, rad/s.
+    ExitRate,
+    /// σ_θ, rad.
+    ExitTheta,
+    /// σ_ψ, rad.
+    ExitPsi,
+    /// √(σ_range² + σ_deflection²) of the impact points, m (needs `salvo.fly_to_impact`).
+    Impact,
+}
+
+impl SalvoMeasure {
+    pub const ALL: [SalvoMeasure; 5] = [
+        SalvoMeasure::ExitAttitude,
+        SalvoMeasure::ExitRate,
+        SalvoMeasure::ExitTheta,
+        SalvoMeasure::ExitPsi,
+        SalvoMeasure::Impact,
+    ];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            SalvoMeasure::ExitAttitude => "exit_attitude",
+            SalvoMeasure::ExitRate => "exit_rate",
+            SalvoMeasure::ExitTheta => "exit_theta",
+            SalvoMeasure::ExitPsi => "exit_psi",
+            SalvoMeasure::Impact => "impact",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<SalvoMeasure> {
+        SalvoMeasure::ALL.iter().copied().find(|m| m.name() == s)
+    }
+
+    /// The measure of a fired salvo; `None` for `Impact` when the rockets were not flown to
+    /// impact.
+    pub fn value(&self, s: &SalvoStats) -> Option<f64> {
+        let m = &s.measured;
+        match self {
+            SalvoMeasure::ExitAttitude => Some(m.theta.std_dev.hypot(m.psi.std_dev)),
+            SalvoMeasure::ExitRate => Some(m.theta_rate.std_dev.hypot(m.psi_rate.std_dev)),
+            SalvoMeasure::ExitTheta => Some(m.theta.std_dev),
+            SalvoMeasure::ExitPsi => Some(m.psi.std_dev),
+            SalvoMeasure::Impact => s
+                .impact
+                .map(|i| i.range.std_dev.hypot(i.deflection.std_dev)),
         }
     }
 }
@@ -186,7 +272,8 @@ pub fn fire(
     let ripples = sim.run(false)?;
     let rockets: Vec<FiredRocket> = ripples.into_iter().flat_map(|r| r.rockets).collect();
     let refs: Vec<&FiredRocket> = rockets.iter().collect();
-    let stats = SalvoStats::of(&refs, s.azimuth_rad);
+    let nominal = sim.nominal().ripple(0, false)?.rockets;
+    let stats = SalvoStats::of(&refs, &nominal, s.azimuth_rad);
     let all = vec![true; s.tubes.len()];
     let mut after = all.clone();
     for &t in &s.order {

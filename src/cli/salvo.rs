@@ -39,22 +39,38 @@ fn mrad(x: f64) -> f64 {
 fn print_stats(s: &SalvoStats) {
     let m = &s.measured;
     println!(
-        "  tube exit, {} rockets      spread (≈3σ)    1σ est.    std dev",
+        "  tube exit, {} rockets      spread (≈3σ)    1σ est.    std dev   | spread: reproducible  random",
         s.rockets
     );
-    for (label, sp, unit) in [
-        ("pitch θ", &m.theta, "mrad"),
-        ("yaw ψ", &m.psi, "mrad"),
-        ("pitch rate θ̇", &m.theta_rate, "mrad/s"),
-        ("yaw rate ψ̇", &m.psi_rate, "mrad/s"),
+    let (d, r) = (&s.deterministic, &s.random);
+    for (label, sp, dp, rp, unit) in [
+        ("pitch θ", &m.theta, &d.theta, &r.theta, "mrad"),
+        ("yaw ψ", &m.psi, &d.psi, &r.psi, "mrad"),
+        (
+            "pitch rate θ̇",
+            &m.theta_rate,
+            &d.theta_rate,
+            &r.theta_rate,
+            "mrad/s",
+        ),
+        (
+            "yaw rate ψ̇",
+            &m.psi_rate,
+            &d.psi_rate,
+            &r.psi_rate,
+            "mrad/s",
+        ),
     ] {
         println!(
-            "    {label:<16} {:>12.3} {:>10.3} {:>10.3}  {unit}",
+            "    {label:<16} {:>12.3} {:>10.3} {:>10.3}   | {:>19.3} {:>8.3}  {unit}",
             mrad(sp.spread),
             mrad(sp.one_sigma_estimate),
-            mrad(sp.std_dev)
+            mrad(sp.std_dev),
+            mrad(dp.spread),
+            mrad(rp.spread)
         );
     }
+    println!("    (reproducible: the same ripple with perfect rockets; random: measured minus it, rocket by rocket)");
     if let Some(i) = &s.impact {
         println!(
             "  impact: range σ {:.2} m (spread {:.2}), deflection σ {:.2} m (spread {:.2})",

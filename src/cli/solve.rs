@@ -44,10 +44,12 @@ pub fn run(
         doc.set_value("design.seed", toml::Value::Integer(v))
             .map_err(|e| Failure::input(e.to_string()))?;
     }
-    let name = doc
-        .validate()
-        .map_err(|e| Failure::input(e.to_string()))?
-        .name;
+    let name = if doc.is_salvo() {
+        doc.validate_salvo().map(|p| p.name)
+    } else {
+        doc.validate().map(|p| p.name)
+    }
+    .map_err(|e| Failure::input(e.to_string()))?;
     let objective = Objective::new(doc).map_err(|e| Failure::input(e.to_string()))?;
 
     // Ctrl-C stops the search cleanly; the best design so far is reported and written.
@@ -69,12 +71,12 @@ pub fn run(
     progress.bar.finish_and_clear();
 
     print_summary(&name, &objective, &result);
-    let best_sim = objective
-        .simulator_at(&result.best.x)
-        .map_err(Failure::runtime)?;
-    let ideal = if result.interrupted {
+    let ideal = if result.interrupted || objective.is_salvo() {
         None
     } else {
+        let best_sim = objective
+            .simulator_at(&result.best.x)
+            .map_err(Failure::runtime)?;
         match ideal_launch(&best_sim) {
             Ok(il) => Some(il),
             Err(e) => {
@@ -163,6 +165,36 @@ fn print_summary(name: &str, obj: &Objective, r: &SolveResult) {
         "    ratio {:.4}   (measure {:.4e}, rigid {:.4e})",
         r.best.ratio, r.best.measure, r.best.rigid_measure
     );
+    if let Some(o) = &r.best.salvo {
+        println!("  tube exit at the optimum     spread     σ    (rigid launcher spread)");
+        for (label, m, g, unit) in [
+            ("pitch θ", &o.measured.theta, &o.rigid.theta, "mrad"),
+            ("yaw ψ", &o.measured.psi, &o.rigid.psi, "mrad"),
+            (
+                "pitch rate θ̇",
+                &o.measured.theta_rate,
+                &o.rigid.theta_rate,
+                "mrad/s",
+            ),
+            (
+                "yaw rate ψ̇",
+                &o.measured.psi_rate,
+                &o.rigid.psi_rate,
+                "mrad/s",
+            ),
+        ] {
+            println!(
+                "    {label:<16} {:>10.3} {:>8.3}   ({:.3})  {unit}",
+                1e3 * m.spread,
+                1e3 * m.std_dev,
+                1e3 * g.spread
+            );
+        }
+        println!(
+            "    launcher modes {:.3?} Hz loaded -> {:.3?} Hz after the ripple",
+            o.modes_loaded_hz, o.modes_after_hz
+        );
+    }
     println!("  distinct local optima:");
     println!("    {:>3} {:>10} {:>12}  design", "#", "ratio", "violation");
     for (i, o) in r.optima.iter().enumerate() {

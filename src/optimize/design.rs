@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::analysis::deviation::Measure;
+use crate::analysis::salvo::SalvoMeasure;
 use crate::problem::raw::RawDesign;
 use crate::problem::{ProblemError, Robust};
 
@@ -83,10 +84,33 @@ impl Constraints {
     }
 }
 
+/// What the objective measures: a deviation of one flight (Cochran 1980), or the tube-exit or
+/// impact dispersion of a salvo (Christensen & Richardson 1977).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Goal {
+    Flight(Measure),
+    Salvo(SalvoMeasure),
+}
+
+impl Goal {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Goal::Flight(m) => m.name(),
+            Goal::Salvo(m) => m.name(),
+        }
+    }
+}
+
+impl Serialize for Goal {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DesignSpec {
     pub variables: Vec<Variable>,
-    pub objective: Measure,
+    pub objective: Goal,
     #[serde(skip)]
     pub robust: Robust,
     pub seed: u64,
@@ -100,19 +124,51 @@ fn err(field: &str, msg: String) -> ProblemError {
     ProblemError::field(field, msg)
 }
 
+fn allowed<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    names
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 impl DesignSpec {
-    pub fn from_raw(r: &RawDesign) -> Result<DesignSpec, ProblemError> {
-        let objective = Measure::parse(&r.objective).ok_or_else(|| {
-            err(
-                "design.objective",
-                format!("'{}' is not a measure (allowed: \"psi_w\", \"gamma\", \"angular\", \"lateral\", \"y\", \"z\")", r.objective),
-            )
-        })?;
-        let robust = match r.robust.as_str() {
-            "none" => Robust::None,
-            "shortcut" => Robust::Shortcut,
-            "sampled" => Robust::Sampled,
-            other => {
+    /// `salvo`: the design section of a salvo problem (salvo measures, no robust setting, no
+    /// constraints — the derived quantities they bound are single-flight ones).
+    pub fn from_raw(r: &RawDesign, salvo: bool) -> Result<DesignSpec, ProblemError> {
+        let objective = if salvo {
+            let name = r.objective.as_deref().unwrap_or("exit_attitude");
+            Goal::Salvo(SalvoMeasure::parse(name).ok_or_else(|| {
+                err(
+                    "design.objective",
+                    format!(
+                        "'{name}' is not a salvo measure (allowed: {})",
+                        allowed(SalvoMeasure::ALL.iter().map(|m| m.name()))
+                    ),
+                )
+            })?)
+        } else {
+            let name = r.objective.as_deref().unwrap_or("angular");
+            Goal::Flight(Measure::parse(name).ok_or_else(|| {
+                err(
+                    "design.objective",
+                    format!(
+                        "'{name}' is not a measure (allowed: {})",
+                        allowed(Measure::ALL.iter().map(|m| m.name()))
+                    ),
+                )
+            })?)
+        };
+        let robust = match (salvo, r.robust.as_deref()) {
+            (true, Some(v)) => {
+                return Err(err(
+                    "design.robust",
+                    format!("'{v}' does not apply to a salvo problem: every ripple draws its own imperfections (set salvo.ripples for more of them)"),
+                ))
+            }
+            (true, None) | (false, Some("none")) => Robust::None,
+            (false, None | Some("shortcut")) => Robust::Shortcut,
+            (false, Some("sampled")) => Robust::Sampled,
+            (false, Some(other)) => {
                 return Err(err(
                     "design.robust",
                     format!(
@@ -186,6 +242,30 @@ impl DesignSpec {
                 _ => Ok(v),
             }
         };
+        let spec_constraints = Constraints {
+            max_launcher_deflection_rad: positive(
+                "max_launcher_deflection_rad",
+                c.max_launcher_deflection_rad,
+            )?,
+            max_launcher_rate_radps: positive(
+                "max_launcher_rate_radps",
+                c.max_launcher_rate_radps,
+            )?,
+            min_eog_speed_mps: positive("min_eog_speed_mps", c.min_eog_speed_mps)?,
+            max_tipoff_angle_rad: positive("max_tipoff_angle_rad", c.max_tipoff_angle_rad)?,
+            max_stiffness_nm_per_rad: positive(
+                "max_stiffness_nm_per_rad",
+                c.max_stiffness_nm_per_rad,
+            )?,
+        };
+        if salvo {
+            if let Some(name) = spec_constraints.names().first() {
+                return Err(err(
+                    &format!("design.constraints.{name}"),
+                    "is a single-flight constraint and is not available for salvo problems".into(),
+                ));
+            }
+        }
         Ok(DesignSpec {
             variables,
             objective,
@@ -194,22 +274,7 @@ impl DesignSpec {
             samples: range("design.samples", r.samples, 4, 4096)?,
             local_evaluations: range("design.local_evaluations", r.local_evaluations, 4, 100_000)?,
             max_basins: range("design.max_basins", r.max_basins, 1, 64)?,
-            constraints: Constraints {
-                max_launcher_deflection_rad: positive(
-                    "max_launcher_deflection_rad",
-                    c.max_launcher_deflection_rad,
-                )?,
-                max_launcher_rate_radps: positive(
-                    "max_launcher_rate_radps",
-                    c.max_launcher_rate_radps,
-                )?,
-                min_eog_speed_mps: positive("min_eog_speed_mps", c.min_eog_speed_mps)?,
-                max_tipoff_angle_rad: positive("max_tipoff_angle_rad", c.max_tipoff_angle_rad)?,
-                max_stiffness_nm_per_rad: positive(
-                    "max_stiffness_nm_per_rad",
-                    c.max_stiffness_nm_per_rad,
-                )?,
-            },
+            constraints: spec_constraints,
         })
     }
 }

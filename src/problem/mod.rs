@@ -41,6 +41,7 @@ pub struct SalvoProblem {
     pub name: String,
     pub description: String,
     pub salvo: crate::model::salvo::Salvo,
+    pub design: Option<crate::optimize::design::DesignSpec>,
 }
 
 /// How deviations are summarised (problem table `[analysis]`).
@@ -264,11 +265,16 @@ impl ProblemDoc {
         let v = toml::Value::Table(self.value.clone());
         let raw: salvo::RawSalvoProblem =
             serde_path_to_error::deserialize(v).map_err(|e| raw::path_error(e, &self.source))?;
+        let design = match &raw.design {
+            Some(d) => Some(crate::optimize::design::DesignSpec::from_raw(d, true)?),
+            None => None,
+        };
         let (name, description, salvo) = salvo::build(raw, &self.base_dir)?;
         Ok(SalvoProblem {
             name,
             description,
             salvo,
+            design,
         })
     }
 

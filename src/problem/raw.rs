@@ -63,12 +63,15 @@ pub struct RawProblem {
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct RawDesign {
-    /// A measure name (see `[analysis]`); the objective is its ratio to the rigid launcher.
-    #[serde(default = "angular")]
-    pub objective: String,
-    /// "none", "shortcut" or "sampled" RMS over the imperfection direction.
-    #[serde(default = "shortcut")]
-    pub robust: String,
+    /// A measure name (see `[analysis]`; for a salvo problem one of `SalvoMeasure`); the
+    /// objective is its ratio to the rigid launcher. Default "angular" ("exit_attitude" for a
+    /// salvo).
+    #[serde(default)]
+    pub objective: Option<String>,
+    /// "none", "shortcut" (default) or "sampled" RMS over the imperfection direction; not
+    /// used by salvo problems, whose ripples draw their own imperfections.
+    #[serde(default)]
+    pub robust: Option<String>,
     #[serde(default = "one_u64")]
     pub seed: u64,
     /// Size of the space-filling global sample.
@@ -114,12 +117,6 @@ pub struct RawConstraints {
     pub max_stiffness_nm_per_rad: Option<f64>,
 }
 
-fn angular() -> String {
-    "angular".into()
-}
-fn shortcut() -> String {
-    "shortcut".into()
-}
 fn one_u64() -> u64 {
     1
 }

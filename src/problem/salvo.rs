@@ -35,6 +35,9 @@ pub struct RawSalvoProblem {
     pub environment: RawEnvironment,
     #[serde(default)]
     pub integrator: RawIntegrator,
+    /// What `launchopt solve` may change (e.g. `salvo.firing_interval_s`) and minimises.
+    #[serde(default)]
+    pub design: Option<super::raw::RawDesign>,
 }
 
 /// `[launcher]` with `kind = "vehicle"`.
@@ -626,7 +629,12 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
         ));
     }
     launcher.base_yaw_inertia_kgm2 = i_y - tipping_yaw;
+    // A locked axis keeps zero stiffness: its frequency key then has no effect on the model,
+    // which `solve` detects and rejects as a design variable.
     let set = |axis: &mut SpringAxis, inertia: f64, f: f64| {
+        if !axis.free {
+            return;
+        }
         let (k, c) = spring_from_frequency(inertia, f, zeta);
         axis.stiffness_nm_per_rad = k;
         axis.damping_nms_per_rad = c;

@@ -978,7 +978,7 @@ pub fn build(p: RawProblem, base_dir: &Path) -> R<Problem> {
         directions: an.directions as usize,
     };
     let design = match &p.design {
-        Some(d) => Some(crate::optimize::design::DesignSpec::from_raw(d)?),
+        Some(d) => Some(crate::optimize::design::DesignSpec::from_raw(d, false)?),
         None => None,
     };
     Ok(Problem {

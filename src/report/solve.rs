@@ -10,7 +10,7 @@ use super::atomic;
 use super::plot::{svg, Chart, Series};
 use crate::analysis::history::{deviation_history, launcher_history};
 use crate::optimize::ideal::IdealLaunch;
-use crate::optimize::objective::Objective;
+use crate::optimize::objective::{Objective, SalvoOutcome};
 use crate::optimize::solve::SolveResult;
 
 #[derive(Serialize)]
@@ -76,7 +76,11 @@ pub fn write_all(
             "**Interrupted**: the result is the best found before the stop.\n"
         );
     }
-    let _ = writeln!(md, "Objective: `{}` ratio to the rigid launcher (robust over the imperfection direction: {}); {} evaluations (seed {}).\n", spec.objective.name(), robust_name(spec.robust), r.evaluations, spec.seed);
+    if obj.is_salvo() {
+        let _ = writeln!(md, "Objective: `{}` ratio to the same salvo on the rigid launcher (σ over every rocket of every ripple); {} evaluations (seed {}).\n", spec.objective.name(), r.evaluations, spec.seed);
+    } else {
+        let _ = writeln!(md, "Objective: `{}` ratio to the rigid launcher (robust over the imperfection direction: {}); {} evaluations (seed {}).\n", spec.objective.name(), robust_name(spec.robust), r.evaluations, spec.seed);
+    }
     let _ = writeln!(
         md,
         "## Optimum\n\n| variable | value | bounds |\n|---|---|---|"
@@ -84,7 +88,22 @@ pub fn write_all(
     for (v, x) in spec.variables.iter().zip(&r.best.x) {
         let _ = writeln!(md, "| `{}` | {} | [{}, {}] |", v.key, x, v.min, v.max);
     }
-    let _ = writeln!(md, "\nRatio {:.4} (measure {:.4e} vs rigid {:.4e}); Δψ_w {:+.3e} rad, Δγ {:+.3e} rad, ΔY {:+.2} m, ΔZ {:+.2} m.\n", r.best.ratio, r.best.measure, r.best.rigid_measure, r.best.deviation.d_psi_w_rad, r.best.deviation.d_gamma_rad, r.best.deviation.d_y_m, r.best.deviation.d_z_m);
+    let _ = write!(
+        md,
+        "\nRatio {:.4} (measure {:.4e} vs rigid {:.4e})",
+        r.best.ratio, r.best.measure, r.best.rigid_measure
+    );
+    if let Some(d) = &r.best.deviation {
+        let _ = write!(
+            md,
+            "; Δψ_w {:+.3e} rad, Δγ {:+.3e} rad, ΔY {:+.2} m, ΔZ {:+.2} m",
+            d.d_psi_w_rad, d.d_gamma_rad, d.d_y_m, d.d_z_m
+        );
+    }
+    let _ = writeln!(md, ".\n");
+    if let Some(o) = &r.best.salvo {
+        salvo_table(&mut md, o);
+    }
     let _ = writeln!(md, "## Every distinct local optimum\n\n| # | design | ratio | max violation | start | evaluations |\n|---|---|---|---|---|---|");
     for (i, o) in r.optima.iter().enumerate() {
         let _ = writeln!(
@@ -109,7 +128,9 @@ pub fn write_all(
         for (n, g) in r.constraint_names.iter().zip(&r.best.constraints) {
             let _ = writeln!(md, "| {n} | {g:+.4} |");
         }
-        let _ = writeln!(md, "\nDerived: max launcher deflection {:.3e} rad, max launcher rate {:.3e} rad/s, EOG speed {:.2} m/s, max tip-off angle {:.3e} rad, max stiffness {:.3e} N·m/rad. SQP polish used: {}.\n", r.best.derived.max_launcher_deflection_rad, r.best.derived.max_launcher_rate_radps, r.best.derived.eog_speed_mps, r.best.derived.max_tipoff_angle_rad, r.best.derived.max_stiffness_nm_per_rad, r.sqp_used);
+        if let Some(d) = &r.best.derived {
+            let _ = writeln!(md, "\nDerived: max launcher deflection {:.3e} rad, max launcher rate {:.3e} rad/s, EOG speed {:.2} m/s, max tip-off angle {:.3e} rad, max stiffness {:.3e} N·m/rad. SQP polish used: {}.\n", d.max_launcher_deflection_rad, d.max_launcher_rate_radps, d.eog_speed_mps, d.max_tipoff_angle_rad, d.max_stiffness_nm_per_rad, r.sqp_used);
+        }
     }
     let _ = writeln!(
         md,
@@ -182,7 +203,160 @@ pub fn write_all(
         files.push((file.clone(), svg(&c)?));
         let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
     }
-    // Launcher response at the optimum vs rigid, and the flight-path deviation histories.
+    if obj.is_salvo() {
+        salvo_figures(obj, r, &mut md, &mut files)?;
+    } else {
+        flight_figures(obj, r, &mut md, &mut files)?;
+    }
+    files.push(("solve.json".to_string(), json));
+    files.push(("solve.md".to_string(), md));
+    // Everything is computed before anything is written: a failure above leaves the directory
+    // as it was. Figures of an earlier run that this run does not produce are removed so the
+    // directory never mixes two runs.
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().to_string();
+            let ours = name.starts_with("slice_") && name.ends_with(".svg")
+                || [
+                    "launcher.svg",
+                    "deviations.svg",
+                    "salvo_pitch.svg",
+                    "salvo_yaw.svg",
+                ]
+                .contains(&name.as_str());
+            if ours && !files.iter().any(|(f, _)| *f == name) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+    let set: Vec<(std::path::PathBuf, Vec<u8>)> = files
+        .iter()
+        .map(|(name, text)| (dir.join(name), text.clone().into_bytes()))
+        .collect();
+    atomic::write_set(&set)?;
+    written.extend(files.iter().map(|(name, _)| name.clone()));
+    Ok(written)
+}
+
+/// Tube-exit statistics of a salvo design beside the rigid launcher (mrad, mrad/s).
+fn salvo_table(md: &mut String, o: &SalvoOutcome) {
+    let _ = writeln!(md, "Tube-exit dispersion of the optimum (all rockets of all ripples; spread = max − min ≈ 3σ in the report's terms; reproducible = the same ripple with perfect rockets, random = measured minus it):\n\n| quantity | spread | σ | reproducible spread | random spread | rigid launcher spread |\n|---|---|---|---|---|---|");
+    for (name, m, d, x, g, unit) in [
+        (
+            "θ",
+            &o.measured.theta,
+            &o.deterministic.theta,
+            &o.random.theta,
+            &o.rigid.theta,
+            "mrad",
+        ),
+        (
+            "ψ",
+            &o.measured.psi,
+            &o.deterministic.psi,
+            &o.random.psi,
+            &o.rigid.psi,
+            "mrad",
+        ),
+        (
+            "θ̇",
+            &o.measured.theta_rate,
+            &o.deterministic.theta_rate,
+            &o.random.theta_rate,
+            &o.rigid.theta_rate,
+            "mrad/s",
+        ),
+        (
+            "ψ̇",
+            &o.measured.psi_rate,
+            &o.deterministic.psi_rate,
+            &o.random.psi_rate,
+            &o.rigid.psi_rate,
+            "mrad/s",
+        ),
+    ] {
+        let _ = writeln!(
+            md,
+            "| {name} ({unit}) | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            1e3 * m.spread,
+            1e3 * m.std_dev,
+            1e3 * d.spread,
+            1e3 * x.spread,
+            1e3 * g.spread
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nLauncher modes {:.3?} Hz loaded → {:.3?} Hz after the ripple.\n",
+        o.modes_loaded_hz, o.modes_after_hz
+    );
+}
+
+/// Per-firing tube-exit attitude of ripple 0 at the optimum and at the file's design.
+fn salvo_figures(
+    obj: &Objective,
+    r: &SolveResult,
+    md: &mut String,
+    files: &mut Vec<(String, String)>,
+) -> Result<(), String> {
+    let file_x: Vec<f64> = obj
+        .variables()
+        .iter()
+        .map(|v| obj.doc().get(&v.key).unwrap_or(v.min))
+        .collect();
+    let optimum = obj.salvo_simulator_at(&r.best.x)?;
+    let original = obj.salvo_simulator_at(&file_x)?;
+    let fired = |sim: &crate::sim::salvo::SalvoSimulator| {
+        sim.ripple(0, false)
+            .map(|rp| rp.rockets)
+            .map_err(|e| e.to_string())
+    };
+    let (a, b) = (fired(&optimum)?, fired(&original)?);
+    for (file, title, pick) in [
+        (
+            "salvo_pitch.svg",
+            "Tube-exit pitch attitude θ per firing (ripple 0)",
+            (|x: &crate::sim::salvo::Attitude| x.theta_rad)
+                as fn(&crate::sim::salvo::Attitude) -> f64,
+        ),
+        (
+            "salvo_yaw.svg",
+            "Tube-exit yaw attitude ψ per firing (ripple 0)",
+            |x: &crate::sim::salvo::Attitude| x.psi_rad,
+        ),
+    ] {
+        let series = |name: &str, v: &[crate::sim::salvo::FiredRocket]| Series {
+            name: name.into(),
+            points: v
+                .iter()
+                .map(|f| (f.firing as f64 + 1.0, 1e3 * pick(&f.measured)))
+                .collect(),
+        };
+        let c = Chart {
+            title: title.into(),
+            x_label: "firing".into(),
+            y_label: "mrad".into(),
+            series: vec![
+                series(&format!("optimum {:?}", r.best.x), &a),
+                series(&format!("problem file {file_x:?}"), &b),
+            ],
+            hlines: vec![],
+            vlines: vec![],
+        };
+        files.push((file.to_string(), svg(&c)?));
+        let _ = writeln!(md, "![{title}]({file})\n");
+    }
+    Ok(())
+}
+
+/// Launcher response at the optimum vs rigid, and the flight-path deviation histories.
+fn flight_figures(
+    obj: &Objective,
+    r: &SolveResult,
+    md: &mut String,
+    files: &mut Vec<(String, String)>,
+) -> Result<(), String> {
     let sim = obj.simulator_at(&r.best.x)?;
     let p = sim.run(true).map_err(|e| e.to_string())?;
     let n = sim.nominal().run(true).map_err(|e| e.to_string())?;
@@ -259,27 +433,5 @@ pub fn write_all(
         vlines: vec![],
     };
     files.push(("deviations.svg".to_string(), svg(&c)?));
-    files.push(("solve.json".to_string(), json));
-    files.push(("solve.md".to_string(), md));
-    // Everything is computed before anything is written: a failure above leaves the directory
-    // as it was. Figures of an earlier run that this run does not produce are removed so the
-    // directory never mixes two runs.
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().to_string();
-            let ours =
-                name.starts_with("slice_") && name.ends_with(".svg") || name == "launcher.svg";
-            if ours && !files.iter().any(|(f, _)| *f == name) {
-                let _ = std::fs::remove_file(entry.path());
-            }
-        }
-    }
-    let set: Vec<(std::path::PathBuf, Vec<u8>)> = files
-        .iter()
-        .map(|(name, text)| (dir.join(name), text.clone().into_bytes()))
-        .collect();
-    atomic::write_set(&set)?;
-    written.extend(files.iter().map(|(name, _)| name.clone()));
-    Ok(written)
+    Ok(())
 }

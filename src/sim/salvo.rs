@@ -268,6 +268,23 @@ impl SalvoSimulator {
         Ok(sim)
     }
 
+    /// The same salvo with every rocket perfect. The rails and the axial-travel table depend
+    /// on neither the imperfections nor the launcher's compliance, so they are reused.
+    pub fn nominal(&self) -> SalvoSimulator {
+        SalvoSimulator {
+            salvo: self.salvo.nominal(),
+            ..self.clone()
+        }
+    }
+
+    /// The same salvo on the rigid launcher (rails and travel table reused, as for `nominal`).
+    pub fn rigid(&self) -> SalvoSimulator {
+        SalvoSimulator {
+            salvo: self.salvo.rigid(),
+            ..self.clone()
+        }
+    }
+
     pub fn salvo(&self) -> &Salvo {
         &self.salvo
     }
