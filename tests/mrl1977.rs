@@ -510,3 +510,30 @@ fn reproducible_and_random_parts_of_the_dispersion() {
         );
     }
 }
+
+/// Tables C-12…C-15, the 0-mil rows: perfect 8.5-in. rockets, profile-D impingement, the
+/// relaxation bias not stripped (§VI on Figs. 28–35) — the launcher's own contribution, which
+/// the report measured as θ 8.3–8.4 and ψ 0.50–0.55 mil at every spin rate. θ must be within
+/// 25 %: the report's repeated nominal rows scatter by ±15–25 % between tables (8.5-in. θ 7.7,
+/// 6.7, 6.4, 5.0 in C-7…C-10), so no closer match is meaningful. ψ must stay a small fraction
+/// of θ (the report: 6 %), as the impingement and relaxation act in the pitch plane.
+#[test]
+fn launcher_only_intercept_of_tables_c12_to_c15() {
+    for spin in [0.0, 9.0] {
+        let mut d = doc("mrl1977_8p5in.toml");
+        d.set("salvo.impingement.scale", 4.2).unwrap();
+        d.set("rail.spin_at_launch_hz", spin).unwrap();
+        d.set_value("salvo.strip_relaxation_bias", toml::Value::Boolean(false))
+            .unwrap();
+        let p = d.validate_salvo().unwrap();
+        let r = fire("c12", &SalvoSimulator::new(p.salvo.nominal()).unwrap()).unwrap();
+        let m = &r.stats.measured;
+        let theta = mil(m.theta.spread);
+        assert!((theta / 8.35 - 1.0).abs() < 0.25, "{spin} rps: θ {theta}");
+        assert!(
+            mil(m.psi.spread) < 0.1 * theta,
+            "{spin} rps: ψ {}",
+            mil(m.psi.spread)
+        );
+    }
+}
