@@ -453,6 +453,119 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
     )
 }
 
+/// A reading of the damaged source: edits to the 6-in. and the 8.5-in. problems.
+struct Variant {
+    name: &'static str,
+    why: &'static str,
+    six: Vec<(&'static str, toml::Value)>,
+    eight: Vec<(&'static str, toml::Value)>,
+}
+
+fn tv(x: f64) -> toml::Value {
+    toml::Value::Float(x)
+}
+
+fn vec3(v: [f64; 3]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|x| tv(*x)).collect())
+}
+
+fn apply(doc: &ProblemDoc, edits: &[(&str, toml::Value)]) -> Res<ProblemDoc> {
+    let mut d = doc.clone();
+    for (k, v) in edits {
+        d.set_value(k, v.clone()).map_err(|e| format!("{k}: {e}"))?;
+    }
+    Ok(d)
+}
+
+/// The quantities that separate the readings: the 6-in. nominal θ, the C-2 ratio of θ at a
+/// 1 Hz vehicle to θ at the nominal 2.75 Hz, the 8.5-in. nominal θ, and the launcher-only θ
+/// of Tables C-12…C-15 (perfect rockets, profile D, bias not stripped).
+fn variants_section(out: &mut Out, d6: &ProblemDoc, d8: &ProblemDoc) -> Res<()> {
+    let couple = toml::Value::String("pod_couple".into());
+    let variants = vec![
+        Variant {
+            name: "bundled",
+            why: "trunnion a₁ behind and b₁ above the pitch centre (eqs. A-2, A-5, A-6, P62); F_E along the tube at the departed tube, reaction through the trunnion",
+            six: vec![],
+            eight: vec![],
+        },
+        Variant {
+            name: "pod couple",
+            why: "the same geometry; only the moment of F_E about the trunnion acts (eq. A-1's M_E), the vehicle sees it through the elevation spring",
+            six: vec![("salvo.impingement.load", couple.clone())],
+            eight: vec![("salvo.impingement.load", couple)],
+        },
+        Variant {
+            name: "trunnion in pod axes",
+            why: "(a₁, b₁) read as pod-axis components: the trunnion ahead of and 4.95 ft above the pitch centre (inconsistent with A-5/A-6, kept for comparison)",
+            six: vec![("launcher.trunnion_m", vec3([1.0776, 0.0, -1.5087]))],
+            eight: vec![("launcher.trunnion_m", vec3([0.8082, 0.0, -1.7781]))],
+        },
+        Variant {
+            name: "no impingement",
+            why: "F_E = 0: relaxation and the rockets' own reactions only",
+            six: vec![("salvo.impingement.scale", tv(0.0))],
+            eight: vec![("salvo.impingement.scale", tv(0.0))],
+        },
+    ];
+    let mut jobs: Vec<(ProblemDoc, bool)> = Vec::new();
+    for v in &variants {
+        let six = apply(d6, &v.six)?;
+        let eight = apply(d8, &v.eight)?;
+        jobs.push((six.clone(), false));
+        jobs.push((
+            apply(&six, &[("launcher.vehicle_pitch_frequency_hz", tv(1.0))])?,
+            false,
+        ));
+        jobs.push((eight.clone(), false));
+        let mut c12 = apply(
+            &eight,
+            &[
+                (
+                    "salvo.impingement.scale",
+                    tv(if v.name == "no impingement" { 0.0 } else { 4.2 }),
+                ),
+                ("salvo.strip_relaxation_bias", toml::Value::Boolean(false)),
+                ("rail.spin_at_launch_hz", tv(0.0)),
+            ],
+        )?;
+        c12.set_value("salvo.ripples", toml::Value::Integer(1))
+            .map_err(|e| e.to_string())?;
+        jobs.push((c12, true));
+    }
+    let runs: Vec<f64> = jobs
+        .par_iter()
+        .map(|(d, perfect)| {
+            let p = d.validate_salvo().map_err(|e| e.to_string())?;
+            let salvo = if *perfect { p.salvo.nominal() } else { p.salvo };
+            let sim = SalvoSimulator::new(salvo).map_err(|e| e.to_string())?;
+            let r = fire(&p.name, &sim).map_err(|e| e.to_string())?;
+            Ok(1e3 * r.stats.measured.theta.spread)
+        })
+        .collect::<Res<_>>()?;
+    let md = &mut out.md;
+    let _ = writeln!(md, "## Reconciliation: how the exhaust loads the launcher
+
+The launcher's geometry is decoded from Table 2 and App. A (see the problem files); how F_E enters the vehicle equation (A-2) is not legible. Each reading below changes only that; θ spreads in mrad.
+
+| reading | 6-in. nominal θ (pub 4.6) | 6-in. θ at f_nB = 1 Hz (pub 13.6) | C-2 ratio 1 Hz / 2.75 Hz (pub 2.96) | 8.5-in. nominal θ (pub 7.7 C-7, 5.0 C-10) | C-12 launcher-only θ (pub 8.3) | what it is |\n|---|---|---|---|---|---|---|");
+    for (v, r) in variants.iter().zip(runs.chunks(4)) {
+        let _ = writeln!(
+            md,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
+            v.name,
+            r[0],
+            r[1],
+            r[1] / r[0],
+            r[2],
+            r[3],
+            v.why
+        );
+    }
+    let _ = writeln!(md, "\nNo reading reproduces every published number: the one that matches the 6-in. nominal level (no impingement) cannot give the 1 Hz growth of C-2 or the launcher-only intercept of C-12, and the readings with impingement put the coupled vehicle-pitch mode (≈ 1.8 → 2.4 Hz, the value the report's own two-body equations give with Tables 2–3) into resonance with the 6-in. 2 Hz firing rate. The bundled reading is the one the decoded equations support (P62 multiplies F_E by the arm of a tube-parallel force about the pitch centre); the published intercept lies between it and the pod-couple reading.\n");
+    Ok(())
+}
+
 fn main() {
     if let Err(e) = run() {
         eprintln!("error: {e}");
@@ -713,10 +826,12 @@ fn run() -> Res<()> {
         k += t.rows.len();
     }
 
+    variants_section(&mut out, &d6, &d8)?;
+
     let md = &mut out.md;
     let _ = writeln!(md, "## Reading the comparison\n");
-    let _ = writeln!(md, "- **Reproduced:** the Rocket Only rows (within 1 %); the pod frequency rise 3.7 → 8.0 Hz; the yaw-plane tables (C-3, C-5 ψ, C-11 ψ) in level and trend; the growth of θ with the impingement profile (C-10) and with a softer pod (C-4, C-9); the launcher-only intercept of C-5.");
-    let _ = writeln!(md, "- **Not reproduced:** the level of θ at the nominal 6-in. point (C-1…C-6 nominal rows, ≈ 4.6–5.2 published) and the C-2 trend in which only a 1 Hz vehicle gives a large θ (≥ 2× nominal). Here the coupled vehicle-pitch mode crosses the 2 Hz firing rate during the 6-in. ripple, and the reproducible θ drift it builds from the exhaust pulses dominates the θ spread; the random part alone (`θ random`) is close to the published level. The report's exhaust model (direction, centroid and moment arm of F_E, Fig. 9) is not legible in the OCR; the bundled geometry is decoded from Table 2 and the B-1 potentiometers (see the problem files), and the impingement acts along the tube at the departed tube's position, which is the physical reading but may not be the report's.");
+    let _ = writeln!(md, "- **Reproduced:** the Rocket Only rows (within 1 %, `tests/mrl1977.rs`); the pod frequency rise 3.7 → 8.0 Hz; the yaw-plane trends (C-3 falling with the yaw frequency, C-5 linear in the misalignment with a launcher-only intercept, C-11 falling with the guidance length); the growth of θ with the impingement profile (C-10) and the 8.5-in. nominal θ; ψ and ψ̇ flat in the firing interval (C-6).");
+    let _ = writeln!(md, "- **Not reproduced:** the 6-in. nominal θ (≈ 4.6–5.2 published) and hence the C-2 trend (only a 1 Hz vehicle gives a large θ): the coupled vehicle-pitch mode crosses the 2 Hz firing rate during the 6-in. ripple and the exhaust pulses build a reproducible θ drift (the `θ random` column, the measured spread with that drift removed rocket by rocket, stays at the published level). The launcher-only intercept of C-12…C-15 is bracketed by the two readings of the exhaust load, not matched. The yaw spreads are about 35 % above the published ones everywhere, the rigid launcher included, which points at the imperfection statistics (the analog's single noise generator) rather than the launcher.");
     let _ = writeln!(md, "- **Published data quality:** the report's own nominal row differs between tables (θ 4.6 in C-1/C-2/C-3, 5.2 in C-4/C-6; 8.5-in. θ 7.7 in C-7, 6.7 in C-8, 6.4 in C-9, 5.0 in C-10), an analog-computer run-to-run scatter of ±15–25 % that bounds how closely any single row can be matched.");
 
     out.files.push((

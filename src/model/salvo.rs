@@ -22,6 +22,21 @@ pub struct Impingement {
     pub force_vs_travel: Table1,
     /// Axial station of the centroid in the pod frame (from the trunnion along the tubes), m.
     pub centroid_axial_m: f64,
+    pub load: ImpingementLoad,
+}
+
+/// How F_E loads the launcher. App. A gives the pod an exhaust moment M_E about the trunnion
+/// (eq. A-1) and the base two moment terms (eq. A-2) whose subscripts the OCR lost; the B-1
+/// potentiometer P62, 0.1(a₁ sin φ + b₁ cos φ) − 0.1(R_E − r_E), is the arm of a tube-parallel
+/// force about the pitch centre, which supports `Force`. `PodCouple` is the other reading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImpingementLoad {
+    /// A force on the pod along −x at the centroid: the trunnion passes its reaction to the
+    /// vehicle, so the vehicle pitch sees F_E times the arm about the pitch centre.
+    Force,
+    /// Only the moment of F_E about the trunnion acts (on the pod): the vehicle sees the
+    /// exhaust through the elevation spring alone.
+    PodCouple,
 }
 
 /// The imperfection of one rocket in the report's terms (Fig. 12): mass offset r₁ (signed) and

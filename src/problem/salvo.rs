@@ -15,7 +15,9 @@ use super::validate::{
 };
 use crate::model::launcher::spring_from_frequency;
 use crate::model::rocket::Imperfection;
-use crate::model::salvo::{ImperfectionSource, Impingement, RocketImperfection, Salvo};
+use crate::model::salvo::{
+    ImperfectionSource, Impingement, ImpingementLoad, RocketImperfection, Salvo,
+};
 use crate::model::system::{IntegratorSettings, RailTwist};
 use crate::model::vehicle_launcher::{PartBody, SpringAxis, VehicleLauncher};
 
@@ -150,6 +152,9 @@ pub struct RawImpingement {
     #[serde(default = "onef")]
     pub scale: f64,
     pub centroid_axial_m: f64,
+    /// "force" (default) or "pod_couple" (see `ImpingementLoad`).
+    #[serde(default)]
+    pub load: Option<String>,
 }
 
 fn one() -> u64 {
@@ -572,7 +577,18 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
                 )?;
             }
             let scale = check("salvo.impingement.scale", ip.scale, closed(0.0, 1e3))?;
+            let load = match ip.load.as_deref() {
+                None | Some("force") => ImpingementLoad::Force,
+                Some("pod_couple") => ImpingementLoad::PodCouple,
+                Some(other) => {
+                    return Err(ProblemError::field(
+                        "salvo.impingement.load",
+                        format!("'{other}' is not allowed (allowed: \"force\", \"pod_couple\")"),
+                    ))
+                }
+            };
             Some(Impingement {
+                load,
                 force_vs_travel: tab.scaled(scale),
                 centroid_axial_m: check(
                     "salvo.impingement.centroid_axial_m",

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::model::launcher::Launcher;
 use crate::model::rocket::Rocket;
-use crate::model::salvo::{RocketImperfection, Salvo};
+use crate::model::salvo::{ImpingementLoad, RocketImperfection, Salvo};
 use crate::model::system::RailTwist;
 use crate::model::vehicle_launcher::VehicleLauncher;
 use crate::sim::chain::{BodyLoad, Chain, ChainDynamics, ChainState, MAX_JOINTS};
@@ -206,6 +206,29 @@ fn attitude(aim: &Matrix3<f64>, rot: &Matrix3<f64>, omega_earth: &Vector3<f64>) 
         psi_rad: b.y.atan2(b.x),
         theta_rate_radps: (-bd.z * b.x + b.z * bd.x) / (b.x * b.x + b.z * b.z),
         psi_rate_radps: (bd.y * b.x - b.y * bd.x) / (b.x * b.x + b.y * b.y),
+    }
+}
+
+/// The loads of one departed rocket's exhaust on the pod (frame `N_LAUNCHER`, origin at the
+/// trunnion): F_E along −x at the centroid `p` (Christensen & Richardson 1977, Figs. 9 and 11),
+/// and for `PodCouple` the opposite force on the pod's x axis through the trunnion, which
+/// leaves the moment of F_E about the trunnion (eq. A-1's M_E) and no net force.
+pub(crate) fn exhaust_loads<'a>(
+    load: ImpingementLoad,
+    p: Vector3<f64>,
+    t_start: f64,
+    magnitude: &'a (dyn Fn(f64) -> f64 + Sync),
+) -> Vec<BodyLoad<'a>> {
+    let at = |point: Vector3<f64>, sign: f64| BodyLoad {
+        frame: N_LAUNCHER,
+        point,
+        direction: -sign * Vector3::x(),
+        t_start,
+        magnitude,
+    };
+    match load {
+        ImpingementLoad::Force => vec![at(p, 1.0)],
+        ImpingementLoad::PodCouple => vec![at(p, 1.0), at(Vector3::new(p.x, 0.0, 0.0), -1.0)],
     }
 }
 
@@ -455,18 +478,24 @@ impl SalvoSimulator {
         };
         // Loads of the departed rockets whose exhaust still reaches the pod, in a time base
         // shifted by `t_base`.
+        let couple = s
+            .impingement
+            .as_ref()
+            .map_or(ImpingementLoad::Force, |i| i.load);
         let loads_at = |departed: &[(usize, f64)], t_now: f64, t_base: f64| -> Vec<BodyLoad<'_>> {
-            departed
+            let mut v = Vec::new();
+            for &(tube, tj) in departed
                 .iter()
                 .filter(|(_, tj)| t_now - tj <= self.impingement_end)
-                .map(|&(tube, tj)| BodyLoad {
-                    frame: N_LAUNCHER,
-                    point: impinge_point(tube),
-                    direction: -Vector3::x(),
-                    t_start: tj - t_base,
-                    magnitude: &imp_force,
-                })
-                .collect()
+            {
+                v.extend(exhaust_loads(
+                    couple,
+                    impinge_point(tube),
+                    tj - t_base,
+                    &imp_force,
+                ));
+            }
+            v
         };
 
         for (firing, (&tube, imp)) in s.order.iter().zip(&imps).enumerate() {
@@ -716,5 +745,75 @@ impl SalvoSimulator {
             .collect();
         f.sort_by(f64::total_cmp);
         Ok(f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::environment::Gravity;
+    use crate::model::launcher::{Joint, LauncherChain, LinkBody};
+    use crate::sim::chain::{Chain, ChainDynamics, ChainState, MAX_JOINTS};
+    use nalgebra::Matrix3;
+
+    /// A base pitch joint at the pitch centre and a pod pitch joint at a trunnion 1.8 m behind
+    /// and 0.3 m above it (z down); F_E at height h above the trunnion line. Force: the base
+    /// sees F_E times the arm about the pitch centre, h + 0.3; the pod, F_E h. Couple: both see
+    /// F_E h, the moment of a couple being the same about any point.
+    #[test]
+    fn exhaust_force_and_pod_couple_generalised_forces() {
+        let trunnion = Vector3::new(-1.8, 0.0, -0.3);
+        let body = |frame| LinkBody {
+            frame,
+            mass: 1.0,
+            cm: Vector3::zeros(),
+            inertia: Matrix3::identity(),
+        };
+        let chain = Chain::launcher_only(
+            LauncherChain {
+                joints: vec![
+                    Joint::revolute("base", Vector3::y(), Vector3::zeros()),
+                    Joint::revolute("pod", Vector3::y(), trunnion),
+                ],
+                bodies: vec![body(1), body(2)],
+                rail_origin: Vector3::zeros(),
+            },
+            Matrix3::identity(),
+        );
+        let p = crate::problem::ProblemDoc::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/mrl1977_6in.toml"),
+        )
+        .unwrap()
+        .validate_salvo()
+        .unwrap();
+        let rocket = p.salvo.rocket;
+        let mut env = p.salvo.env;
+        env.gravity = Gravity::None;
+        let (f, h) = (1000.0, 1.2);
+        let m = |_t: f64| f;
+        let mut free = [false; MAX_JOINTS];
+        free[0] = true;
+        free[1] = true;
+        for (load, base) in [
+            (ImpingementLoad::Force, f * (h + 0.3)),
+            (ImpingementLoad::PodCouple, f * h),
+        ] {
+            let mut loads = exhaust_loads(load, Vector3::new(2.0, 0.5, -h), 0.0, &m);
+            for l in &mut loads {
+                l.frame = 2;
+            }
+            let d = ChainDynamics {
+                chain: &chain,
+                free,
+                rocket: &rocket,
+                env: &env,
+                thrust_on: false,
+                with_rocket: false,
+                loads: &loads,
+            };
+            let q = d.static_residual(0.0, &ChainState::zeros()).unwrap();
+            assert!((q[0] - base).abs() < 1e-9, "{load:?}: base {}", q[0]);
+            assert!((q[1] - f * h).abs() < 1e-9, "{load:?}: pod {}", q[1]);
+        }
     }
 }
