@@ -569,3 +569,107 @@ fn launcher_only_intercept_of_tables_c12_to_c15() {
         assert!(p < 0.1 * t, "ψ {p} vs θ {t}");
     }
 }
+
+/// Free flight to impact, against the closed form of a perfect rocket on the rigid launcher
+/// with no aerodynamics (the bundled 6-in. rocket has none) over flat ground, flat gravity:
+/// held until the thrust reaches the detent force; on the helical rail
+/// (m + I_x k²) s̈ = T(t) − m g sin QE (the spin-up inertia of the screw joint, lead k); then
+/// m r̈ = T(t) ê − m g ẑ_up with the axis ê fixed at the quadrant elevation (no torque acts), to
+/// the ground. With the thrust piecewise linear every phase integrates exactly. Tolerance 1 mm
+/// on a ≈ 257 km range at rtol 1e-11: the integrator's own error (dropping the spin-up inertia
+/// I_x k² alone moves the impact by 87 m).
+#[test]
+fn salvo_impact_matches_the_vacuum_closed_form() {
+    use nalgebra::{Rotation3, Vector3};
+    let mut d = doc("mrl1977_6in.toml");
+    d.set_value("salvo.fly_to_impact", toml::Value::Boolean(true))
+        .unwrap();
+    d.set_value(
+        "salvo.order",
+        toml::Value::Array(vec![toml::Value::Integer(0), toml::Value::Integer(20)]),
+    )
+    .unwrap();
+    d.set_value("salvo.ripples", toml::Value::Integer(1))
+        .unwrap();
+    let mut tol = toml::Table::new();
+    tol.insert("rtol".into(), toml::Value::Float(1e-11));
+    tol.insert("atol".into(), toml::Value::Float(1e-11));
+    d.set_value("integrator", toml::Value::Table(tol)).unwrap();
+    let p = d.validate_salvo().unwrap();
+    let salvo = p.salvo.rigid().nominal();
+    let sim = SalvoSimulator::new(salvo.clone()).unwrap();
+    let r = fire("impact", &sim).unwrap();
+
+    let rk = &salvo.rocket;
+    let m = 79.379;
+    let ix = 0.23727;
+    let g = 9.80665;
+    let qe = 45f64.to_radians();
+    let (t_rise, t_end, t_off, f_max) = (0.010, 3.0, 3.01, 42258.0);
+    assert_eq!(rk.thrust.breakpoints(), vec![0.0, t_rise, t_end, t_off]);
+    let thrust = |t: f64| {
+        if t < t_rise {
+            f_max * t / t_rise
+        } else if t < t_end {
+            f_max
+        } else if t < t_off {
+            f_max * (t_off - t) / (t_off - t_end)
+        } else {
+            0.0
+        }
+    };
+    // Exact integration of an acceleration linear in time over [t0, t1].
+    let step = |(s, v): (f64, f64), a0: f64, a1: f64, dt: f64| {
+        let b = (a1 - a0) / dt;
+        (
+            s + v * dt + 0.5 * a0 * dt * dt + b * dt * dt * dt / 6.0,
+            v + a0 * dt + 0.5 * b * dt * dt,
+        )
+    };
+    // Rail phase from the detent release to the end of guidance.
+    let k = sim.lead_rad_per_m();
+    let m_eff = m + ix * k * k;
+    let acc_rail = |t: f64| (thrust(t) - m * g * qe.sin()) / m_eff;
+    let t_d = t_rise * salvo.detent_force_n / f_max;
+    let (s1, v1) = step((0.0, 0.0), acc_rail(t_d), acc_rail(t_rise), t_rise - t_d);
+    let (mut lo, mut hi) = (t_rise, t_end);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        let (s, _) = step((s1, v1), acc_rail(t_rise), acc_rail(mid), mid - t_rise);
+        if s < salvo.guidance_length_m {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let t_r = 0.5 * (lo + hi);
+    let (s_r, v_r) = step((s1, v1), acc_rail(t_rise), acc_rail(t_r), t_r - t_rise);
+    // Free flight: along-axis motion from the thrust, gravity across; then ballistic.
+    let (sa, va) = step((0.0, v_r), thrust(t_r) / m, thrust(t_end) / m, t_end - t_r);
+    let (sb, vb) = step((sa, va), thrust(t_end) / m, 0.0, t_off - t_end);
+    let axis = Rotation3::from_axis_angle(&Vector3::y_axis(), qe) * Vector3::x();
+    let l = &salvo.launcher;
+    for rocket in &r.rockets {
+        let tube = salvo.tubes[rocket.tube];
+        let cg0 = tube + Vector3::new(rk.length_m - 0.762, 0.0, 0.0);
+        let p0 = l.trunnion_m + Rotation3::from_axis_angle(&Vector3::y_axis(), qe) * cg0;
+        // At burnout: p = p0 + (s_r + sb) ê + ½ g τ² ẑ (z down), v = vb ê + g τ ẑ.
+        let tau = t_off - t_r;
+        let pb = p0 + (s_r + sb) * axis + Vector3::new(0.0, 0.0, 0.5 * g * tau * tau);
+        let vel = vb * axis + Vector3::new(0.0, 0.0, g * tau);
+        // Ballistic to the ground z = h: pb.z + vel.z t + ½ g t² = h.
+        let h = salvo.env.pivot_height_m;
+        let c = pb.z - h;
+        let t_fall = (-vel.z + (vel.z * vel.z - 2.0 * g * c).sqrt()) / g;
+        let impact = pb + vel * t_fall;
+        let got = rocket.impact_m.unwrap();
+        assert!(impact.x > 1e5, "{impact}");
+        assert!(
+            (got[0] - impact.x).abs() < 1e-3 && (got[1] - impact.y).abs() < 1e-3,
+            "tube {}: {got:?} vs closed form ({}, {})",
+            rocket.tube,
+            impact.x,
+            impact.y
+        );
+    }
+}
