@@ -230,9 +230,12 @@ fn yaw_spread_falls_with_guidance_length() {
     );
 }
 
-/// Table C-6 / Figs. 24–25: over firing intervals 0.3–3 s the rate dispersions and the yaw
-/// attitude are flat; the pitch attitude peaks where the interval is one or two periods of the
-/// launcher's lowest (vehicle-pitch) mode, which the report lists as resonant intervals.
+/// Table C-6 / Figs. 24–25 ("the firing interval has little effect on dispersion for attitudes
+/// except at resonance points. The curves for rate dispersions are flat"): the published θ̇ and
+/// ψ̇ are flat within 5 %, ψ is flat from 0.7 s on (2.82–2.96) and higher at 0.3–0.5 s. Here ψ
+/// and ψ̇ must be flat within 15 % over 0.3–3 s, and the pitch attitude must peak where the
+/// interval is one or two periods of the launcher's lowest (vehicle-pitch) mode — the resonant
+/// intervals the report lists are computed from the launcher's modes.
 #[test]
 fn firing_interval_sweep_is_flat_except_at_resonances() {
     let mut pts = Vec::new();
@@ -563,6 +566,16 @@ fn launcher_only_intercept_of_tables_c12_to_c15() {
     assert!(
         couple0 < 8.3 && 8.4 < force0,
         "couple {couple0}, force {force0}"
+    );
+    // Regression bands on the two readings (20.6 and 6.1 mil when written): the known
+    // discrepancy of reports/mrl1977.md, pinned so that a change of the exhaust model shows.
+    assert!(
+        (force0 / 20.63 - 1.0).abs() < 0.05,
+        "force reading moved: {force0}"
+    );
+    assert!(
+        (couple0 / 6.08 - 1.0).abs() < 0.05,
+        "pod-couple reading moved: {couple0}"
     );
     assert!((force9 / force0 - 1.0).abs() < 0.03, "{force0} vs {force9}");
     for (t, p) in [(force0, psi0), (force9, psi9)] {

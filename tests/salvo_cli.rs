@@ -122,6 +122,8 @@ fn bad_salvo_values_on_the_command_line_name_the_field() {
             "launcher.pod_frequency_loaded_hz",
         ),
         ("tubes.exit_travel_m=0.5", "tubes.exit_travel_m"),
+        // Firings overlapping the previous rocket's 0.073 s on the rail.
+        ("salvo.firing_interval_s=0.05", "salvo.firing_interval_s"),
     ] {
         let o = launchopt()
             .args(["simulate", P6, "--set", set, "--out"])
@@ -153,4 +155,24 @@ fn bad_salvo_values_on_the_command_line_name_the_field() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("salvo.firing_interval_s"));
     assert!(!out.exists());
+}
+
+/// Rockets that have not landed within salvo.max_flight_time_s: the salvo key is named.
+#[test]
+fn impact_flight_time_too_short_names_the_salvo_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.toml");
+    let base = std::fs::canonicalize(P6).unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "base = {:?}\n[salvo]\nfly_to_impact = true\nmax_flight_time_s = 10.0\norder = [0, 1]\nripples = 1\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    let o = launchopt().arg("simulate").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("salvo.max_flight_time_s"), "{err}");
 }

@@ -148,6 +148,21 @@ fn bad_salvo_design_input_is_rejected() {
             "launcher.frequency_hz",
         ),
         (
+            "interval bound below the rail time",
+            "[design]\n[[design.variable]]\nkey = \"salvo.firing_interval_s\"\nmin = 0.02\nmax = 3.0\n".into(),
+            "design.variable[0].min",
+        ),
+        (
+            "key without effect on the measure",
+            "[design]\n[[design.variable]]\nkey = \"salvo.max_flight_time_s\"\nmin = 100.0\nmax = 200.0\n".into(),
+            "does not change the salvo's exit_attitude",
+        ),
+        (
+            "a seed",
+            "[design]\n[[design.variable]]\nkey = \"salvo.imperfections.seed\"\nmin = 1.0\nmax = 9.0\n".into(),
+            "not a design variable",
+        ),
+        (
             "frequency of a locked axis",
             "[launcher]\nfree_axes = [\"vehicle_pitch\", \"pod_pitch\"]\n[design]\n[[design.variable]]\nkey = \"launcher.yaw_frequency_hz\"\nmin = 1.0\nmax = 8.0\n".into(),
             "design.variable[0].key",

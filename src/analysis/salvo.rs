@@ -1,6 +1,6 @@
 //! Salvo statistics in the report's terms (Christensen & Richardson 1977 §VI): the spread
 //! (maximum minus minimum over every rocket of every ripple — "the total amplitude of the
-//! dispersion", taken as ≈ 3σ) and the half-amplitude 1σ estimate spread/6, beside the sample
+//! dispersion", which the report calls a "3σ" value) and its 1σ half-amplitude estimate spread/6, beside the sample
 //! standard deviation; for the impact pattern, the same in range and deflection.
 
 use serde::Serialize;
@@ -137,7 +137,8 @@ impl SalvoStats {
 /// Each measure is built from sample standard deviations over every rocket of every ripple,
 /// not from the report's maximum-minus-minimum spread: the spread is an extreme-value statistic
 /// of a few hundred draws, noisy and discontinuous in the design variables, while σ estimates
-/// the same dispersion (the report takes spread ≈ 6σ, §VI) with far less sampling noise.
+/// the same dispersion (the report calls the spread the "3σ" total amplitude and estimates the
+/// 1σ half-amplitude as spread/6, §VI) with far less sampling noise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SalvoMeasure {

@@ -39,7 +39,7 @@ fn mrad(x: f64) -> f64 {
 fn print_stats(s: &SalvoStats) {
     let m = &s.measured;
     println!(
-        "  tube exit, {} rockets      spread (≈3σ)    1σ est.    std dev   | spread: reproducible  random",
+        "  tube exit, {} rockets   spread (max−min) spread/6    std dev   | spread: reproducible  random",
         s.rockets
     );
     let (d, r) = (&s.deterministic, &s.random);

@@ -120,6 +120,7 @@ pub struct Objective {
 
 enum Kind {
     Flight {
+        measure: Measure,
         base: Box<Simulator>,
         /// Rigid-launcher measures by rigid system (the rigid baseline does not depend on the
         /// launcher's frequencies or inertias, so most designs share one). Values are pure
@@ -146,6 +147,19 @@ fn check_variables<T: PartialEq>(
     what: &str,
 ) -> Result<(), ObjectiveError> {
     for (i, v) in spec.variables.iter().enumerate() {
+        // Numerical settings, random seeds and sample sizes are numbers in the file but not
+        // designs: they change the answer's accuracy or its draw, not the launcher.
+        let k = v.key.as_str();
+        if k.starts_with("integrator.")
+            || k.starts_with("design.")
+            || k.ends_with(".seed")
+            || k == "salvo.ripples"
+            || k == "analysis.directions"
+        {
+            return Err(ObjectiveError::Setup(format!(
+                "design.variable[{i}].key: '{k}' is a numerical setting, seed or sample size, not a design variable"
+            )));
+        }
         let mut models = Vec::new();
         for (which, x) in [("min", v.min), ("max", v.max)] {
             let q = doc.with(&v.key, x).and_then(|d| model(&d)).map_err(|e| {
@@ -194,10 +208,20 @@ impl Objective {
         })?;
         check_variables(&doc, &spec, |d| d.validate().map(|p| p.system), "system")?;
         let base = Simulator::new(p.system).map_err(|e| ObjectiveError::Setup(e.to_string()))?;
+        let measure = match spec.objective {
+            Goal::Flight(m) => m,
+            Goal::Salvo(m) => {
+                return Err(ObjectiveError::Setup(format!(
+                    "design.objective: '{}' is a salvo measure and this is not a salvo problem",
+                    m.name()
+                )))
+            }
+        };
         Ok(Objective {
             doc,
             spec,
             kind: Kind::Flight {
+                measure,
                 base: Box::new(base),
                 rigid_cache: Mutex::new(Vec::new()),
                 directions: p.analysis.directions,
@@ -230,14 +254,46 @@ impl Objective {
             |d| d.validate_salvo().map(|p| p.salvo),
             "salvo",
         )?;
-        Ok(Objective {
+        let obj = Objective {
             doc,
             spec,
             kind: Kind::Salvo {
                 measure,
                 rigid_cache: Mutex::new(Vec::new()),
             },
-        })
+        };
+        // Every bound must fly (a firing interval shorter than the rail time, rockets that do
+        // not land within salvo.max_flight_time_s, perfect rockets with nothing to compare,
+        // ...), and each variable must move the objective: a salvo key can change the model
+        // without changing what is measured (salvo.max_flight_time_s without fly_to_impact).
+        let centre: Vec<f64> = obj
+            .spec
+            .variables
+            .iter()
+            .map(|v| v.snap(0.5 * (v.min + v.max)))
+            .collect();
+        for (i, v) in obj.spec.variables.iter().enumerate() {
+            let mut values = Vec::new();
+            for (which, b) in [("min", v.min), ("max", v.max)] {
+                let mut x = centre.clone();
+                x[i] = b;
+                let e = obj.evaluate(&x).map_err(|e| {
+                    ObjectiveError::Setup(format!(
+                        "design.variable[{i}].{which}: {} = {b} cannot be evaluated: {e}",
+                        v.key
+                    ))
+                })?;
+                values.push(e.measure);
+            }
+            if values[0] == values[1] {
+                return Err(ObjectiveError::Setup(format!(
+                    "design.variable[{i}].key: '{}' does not change the salvo's {} between its bounds",
+                    v.key,
+                    measure.name()
+                )));
+            }
+        }
+        Ok(obj)
     }
 
     /// True for a salvo problem.
@@ -301,12 +357,9 @@ impl Objective {
     fn measure_of(
         &self,
         sim: &Simulator,
+        m: Measure,
         directions: usize,
     ) -> Result<(f64, Deviation, Vec<Summary>), SimError> {
-        let Goal::Flight(m) = self.spec.objective else {
-            unreachable!("a single-flight objective always has a flight measure")
-        };
-        let m: Measure = m;
         let nominal = sim.nominal().run(false)?.summary;
         let perturbed = sim.run(false)?.summary;
         let d0 = Deviation::between(&perturbed.end, &nominal.end);
@@ -350,6 +403,7 @@ impl Objective {
     fn rigid_measure(
         &self,
         sim: &Simulator,
+        m: Measure,
         rigid_cache: &Mutex<Vec<(System, f64)>>,
         directions: usize,
     ) -> Result<f64, SimError> {
@@ -359,7 +413,7 @@ impl Objective {
                 return Ok(*v);
             }
         }
-        let v = self.measure_of(&sim.rigid(), directions)?.0;
+        let v = self.measure_of(&sim.rigid(), m, directions)?.0;
         if let Ok(mut cache) = rigid_cache.lock() {
             if !cache.iter().any(|(s, _)| *s == key) {
                 cache.push((key, v));
@@ -379,10 +433,11 @@ impl Objective {
             .collect();
         match &self.kind {
             Kind::Flight {
+                measure,
                 rigid_cache,
                 directions,
                 ..
-            } => self.evaluate_flight(xs, rigid_cache, *directions),
+            } => self.evaluate_flight(xs, *measure, rigid_cache, *directions),
             Kind::Salvo {
                 measure,
                 rigid_cache,
@@ -461,6 +516,7 @@ impl Objective {
     fn evaluate_flight(
         &self,
         xs: Vec<f64>,
+        m: Measure,
         rigid_cache: &Mutex<Vec<(System, f64)>>,
         directions: usize,
     ) -> Result<Evaluation, ObjectiveError> {
@@ -469,10 +525,10 @@ impl Objective {
             x: xs.clone(),
             source,
         };
-        let (measure, deviation, flights) = self.measure_of(&sim, directions).map_err(fail)?;
+        let (measure, deviation, flights) = self.measure_of(&sim, m, directions).map_err(fail)?;
         let worst = |f: &dyn Fn(&Summary) -> f64| flights.iter().map(f).fold(0.0, f64::max);
         let rigid_measure = self
-            .rigid_measure(&sim, rigid_cache, directions)
+            .rigid_measure(&sim, m, rigid_cache, directions)
             .map_err(fail)?;
         let stiffness = sim
             .chain()

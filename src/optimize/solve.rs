@@ -327,8 +327,9 @@ pub fn solve(
         }
         // Basins where the launcher does not help (ratio ≥ 1, constraints aside) are reported as sampled, not
         // refined: the evaluations go to the basins a designer can use. The best basin is
-        // always refined.
-        if k > 0 && samples[s].ratio >= 1.0 {
+        // always refined. A salvo launcher rarely beats the rigid one (ratio < 1) and its
+        // designs are compared with each other, so every salvo basin is refined.
+        if k > 0 && samples[s].ratio >= 1.0 && !objective.is_salvo() {
             optima.push(LocalOptimum {
                 x: samples[s].x.clone(),
                 ratio: samples[s].ratio,

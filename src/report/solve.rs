@@ -241,7 +241,7 @@ pub fn write_all(
 
 /// Tube-exit statistics of a salvo design beside the rigid launcher (mrad, mrad/s).
 fn salvo_table(md: &mut String, o: &SalvoOutcome) {
-    let _ = writeln!(md, "Tube-exit dispersion of the optimum (all rockets of all ripples; spread = max − min ≈ 3σ in the report's terms; reproducible = the same ripple with perfect rockets, random = measured minus it):\n\n| quantity | spread | σ | reproducible spread | random spread | rigid launcher spread |\n|---|---|---|---|---|---|");
+    let _ = writeln!(md, "Tube-exit dispersion of the optimum (all rockets of all ripples; spread = max − min, the report's \"3σ\" total amplitude, whose 1σ half-amplitude estimate is spread/6; reproducible = the same ripple with perfect rockets, random = measured minus it):\n\n| quantity | spread | σ | reproducible spread | random spread | rigid launcher spread |\n|---|---|---|---|---|---|");
     for (name, m, d, x, g, unit) in [
         (
             "θ",
@@ -300,13 +300,12 @@ fn salvo_figures(
     md: &mut String,
     files: &mut Vec<(String, String)>,
 ) -> Result<(), String> {
-    let file_x: Vec<f64> = obj
-        .variables()
-        .iter()
-        .map(|v| obj.doc().get(&v.key).unwrap_or(v.min))
-        .collect();
     let optimum = obj.salvo_simulator_at(&r.best.x)?;
-    let original = obj.salvo_simulator_at(&file_x)?;
+    // The file as written (a variable the file leaves at its default keeps the default).
+    let original = crate::sim::salvo::SalvoSimulator::new(
+        obj.doc().validate_salvo().map_err(|e| e.to_string())?.salvo,
+    )
+    .map_err(|e| e.to_string())?;
     let fired = |sim: &crate::sim::salvo::SalvoSimulator| {
         sim.ripple(0, false)
             .map(|rp| rp.rockets)
@@ -339,7 +338,7 @@ fn salvo_figures(
             y_label: "mrad".into(),
             series: vec![
                 series(&format!("optimum {:?}", r.best.x), &a),
-                series(&format!("problem file {file_x:?}"), &b),
+                series("problem file", &b),
             ],
             hlines: vec![],
             vlines: vec![],

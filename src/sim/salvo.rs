@@ -300,14 +300,6 @@ impl SalvoSimulator {
         }
     }
 
-    /// The same salvo on the rigid launcher (rails and travel table reused, as for `nominal`).
-    pub fn rigid(&self) -> SalvoSimulator {
-        SalvoSimulator {
-            salvo: self.salvo.rigid(),
-            ..self.clone()
-        }
-    }
-
     pub fn salvo(&self) -> &Salvo {
         &self.salvo
     }
@@ -533,6 +525,18 @@ impl SalvoSimulator {
                 steps += out.steps;
                 y = out.y;
             }
+            if t_ign < t {
+                // The previous rocket is still on its rail (or the launcher's state would have
+                // to run backwards in time): firings may not overlap the contact phase.
+                return Err(SimError::Salvo {
+                    key: "salvo.firing_interval_s",
+                    message: format!(
+                        "value {} s is shorter than the previous rocket's time on the rail ({:.4} s after its ignition; allowed: at least that)",
+                        s.interval_s,
+                        t - (t_ign - s.interval_s)
+                    ),
+                });
+            }
             t = t_ign;
 
             // The relaxation bias: the rest attitude of this tube with the rockets fired so far
@@ -691,7 +695,13 @@ impl SalvoSimulator {
             source: e,
         })?;
         if out.event.is_none() {
-            return Err(SimError::EndNotReached(self.salvo.max_flight_time_s));
+            return Err(SimError::Salvo {
+                key: "salvo.max_flight_time_s",
+                message: format!(
+                    "a rocket had not reached the ground {} s after tube exit (allowed: up to 1e5 s; raise it, or check the rocket's aerodynamics)",
+                    self.salvo.max_flight_time_s
+                ),
+            });
         }
         Ok([out.y[0], out.y[1]])
     }

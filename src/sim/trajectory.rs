@@ -58,6 +58,9 @@ pub enum SimError {
     Rail(String),
     #[error("launcher static equilibrium under the rocket's weight not found: {0}")]
     Equilibrium(String),
+    /// A salvo input that the simulation itself shows to be impossible.
+    #[error("{key}: {message}")]
+    Salvo { key: &'static str, message: String },
 }
 
 /// Summary of the state at end of guidance (last contact).
