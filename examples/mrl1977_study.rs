@@ -62,6 +62,22 @@ fn tables() -> Vec<Table> {
             edits: |x| one("rail.spin_at_launch_hz")(x),
         },
         Table {
+            id: "C-1 tip-off",
+            title: "6-in., spin rate at launch, tip-off launch (geometry reconstructed: problems/mrl1977_6in_tipoff.toml)",
+            problem: "problems/mrl1977_6in_tipoff.toml",
+            x_label: "spin rate at launch (rps)",
+            common: vec![],
+            rows: vec![
+                (0.0, [2.1, 2.7, 90.0, 140.0]),
+                (3.0, [2.1, 2.9, 76.0, 154.0]),
+                (6.0, [1.7, 3.9, 102.0, 160.0]),
+                (9.0, [4.2, 4.0, 226.0, 228.0]),
+                (12.0, [5.4, 9.2, 174.0, 540.0]),
+                (15.0, [4.9, 10.0, 436.0, 380.0]),
+            ],
+            edits: |x| one("rail.spin_at_launch_hz")(x),
+        },
+        Table {
             id: "C-2",
             title: "6-in., vehicle pitch frequency about the pivot",
             problem: P6,
@@ -160,6 +176,22 @@ fn tables() -> Vec<Table> {
                 (9.0, [7.7, 3.5, 228.0, 181.0]),
                 (12.0, [5.2, 4.3, 153.0, 193.0]),
                 (15.0, [5.4, 2.8, 170.0, 87.0]),
+            ],
+            edits: |x| one("rail.spin_at_launch_hz")(x),
+        },
+        Table {
+            id: "C-7 tip-off",
+            title: "8.5-in., spin rate at launch, tip-off launch (geometry reconstructed: problems/mrl1977_8p5in_tipoff.toml)",
+            problem: "problems/mrl1977_8p5in_tipoff.toml",
+            x_label: "spin rate at launch (rps)",
+            common: vec![],
+            rows: vec![
+                (0.0, [3.4, 1.18, 72.0, 46.0]),
+                (3.0, [3.8, 1.60, 87.0, 80.0]),
+                (6.0, [4.1, 4.9, 92.0, 131.0]),
+                (9.0, [5.4, 2.45, 154.0, 148.0]),
+                (12.0, [4.5, 7.2, 105.0, 333.0]),
+                (15.0, [7.0, 8.1, 304.0, 188.0]),
             ],
             edits: |x| one("rail.spin_at_launch_hz")(x),
         },
@@ -418,7 +450,11 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
             .map(|((x, p), r)| (*x, if computed_side { spreads(r)[k] } else { p[k] }))
             .collect()
     };
-    let tag = t.id.to_lowercase().replace('-', "");
+    let tag: String =
+        t.id.to_lowercase()
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric())
+            .collect();
     let att = Chart {
         title: format!("Table {}: attitude spreads at tube exit", t.id),
         x_label: t.x_label.into(),
@@ -708,19 +744,19 @@ fn run() -> Res<()> {
     let _ = writeln!(md, "The reproducible part is the slow drift of θ over the ripple: the coupled vehicle-pitch mode ({:.2} Hz loaded → {:.2} Hz empty) passes through the 2 Hz firing rate as the pod empties, and each rocket's exhaust pulse meets the motion left by the earlier ones nearly in phase.\n", r6.modes_loaded_hz[0], r6.modes_after_hz[0]);
 
     // Tables C-1 … C-11.
-    let _ = writeln!(md, "## Tables C-1 … C-11\n");
+    let _ = writeln!(md, "## Tables C-1 … C-11\n\nNon-tip-off rows, and the tip-off rows of C-1 and C-7 (spin) with a reconstructed tip-off geometry: the report's tip-off equations are not in the OCR; the forward support leaves at the guidance length and the rocket pivots about its aft support, at the nozzle, until that support reaches the muzzle. §VI: \"the tipoff launcher provides the smallest errors at low spin rates\".\n");
     let ts = tables();
     let jobs: Vec<(usize, ProblemDoc)> = ts
         .iter()
         .enumerate()
         .flat_map(|(i, t)| {
-            let base = if t.problem == P6 { &d6 } else { &d8 };
+            let base = load(t.problem);
             t.rows
                 .iter()
                 .map(move |(x, _)| {
                     let mut e = t.common.clone();
                     e.extend((t.edits)(*x));
-                    with(base, &e).map(|d| (i, d))
+                    base.clone().and_then(|b| with(&b, &e)).map(|d| (i, d))
                 })
                 .collect::<Vec<_>>()
         })
@@ -835,7 +871,7 @@ fn run() -> Res<()> {
     let md = &mut out.md;
     let _ = writeln!(md, "## Reading the comparison\n");
     let psi = |i: usize| spreads(&nominal_runs[i])[1];
-    let _ = writeln!(md, "- **Reproduced:** the Rocket Only rows (within 1 %, `tests/mrl1977.rs`); the pod frequency rise 3.7 → 8.0 Hz; the yaw-plane trends (C-3 falling with the yaw frequency, C-5 linear in the misalignment with a launcher-only intercept, C-11 falling with the guidance length); θ growing with the impingement profile (C-10) and with a softer pod (C-4, C-9); the 8.5-in. nominal θ (1 s interval, away from the vehicle resonance); ψ̇ flat in the firing interval (C-6; the published ψ is flat from 0.7 s on and higher at 0.3–0.5 s, the computed ψ within 15 % everywhere).");
+    let _ = writeln!(md, "- **Reproduced:** the Rocket Only rows (within 1 %, `tests/mrl1977.rs`); the pod frequency rise 3.7 → 8.0 Hz; the yaw-plane trends (C-3 falling with the yaw frequency, C-5 linear in the misalignment with a launcher-only intercept, C-11 falling with the guidance length); θ growing with the impingement profile (C-10) and with a softer pod (C-4, C-9); the 8.5-in. nominal θ (1 s interval, away from the vehicle resonance); ψ̇ flat in the firing interval (C-6; the published ψ is flat from 0.7 s on and higher at 0.3–0.5 s, the computed ψ within 15 % everywhere); with the reconstructed tip-off geometry, the tip-off launcher's smaller yaw errors at low spin and larger ones at high spin (C-1, C-7 tip-off rows; the 8.5-in. tip-off ψ within 15 % of the published row at 0, 3 and 15 rps).");
     let _ = writeln!(md, "- **Not reproduced:** the 6-in. nominal θ (≈ 4.6–5.2 published) and hence the C-2 trend (only a 1 Hz vehicle gives a large θ): the coupled vehicle-pitch mode crosses the 2 Hz firing rate during the 6-in. ripple and the exhaust pulses build a reproducible θ drift (the `θ random` column, the measured spread with that drift removed rocket by rocket, stays at the published level). The launcher-only intercept of C-12…C-15 is bracketed by the two readings of the exhaust load, not matched. The nominal yaw spreads are {:.0} % (6-in.) and {:.0} % (8.5-in.) above the published ones, and the rigid launcher's are {:.0} % and {:.0} % above, so the excess is not the launcher's: it points at the imperfection statistics (the analog's single noise generator, the number of ripples superimposed).", 100.0 * (psi(0) / 3.6 - 1.0), 100.0 * (psi(3) / 3.5 - 1.0), 100.0 * (psi(1) / 3.6 - 1.0), 100.0 * (psi(4) / 3.5 - 1.0));
     let _ = writeln!(md, "- **Published data quality:** the report's own nominal row differs between tables (θ 4.6 in C-1/C-2/C-3, 5.2 in C-4/C-6; 8.5-in. θ 7.7 in C-7, 6.7 in C-8, 6.4 in C-9, 5.0 in C-10), an analog-computer run-to-run scatter of ±15–25 % that bounds how closely any single row can be matched.");
 

@@ -686,3 +686,31 @@ fn salvo_impact_matches_the_vacuum_closed_form() {
         );
     }
 }
+
+/// §VI: "The tipoff launcher provides the smallest errors at low spin rates" (Tables C-1 and
+/// C-7, tip-off vs non-tip-off rows): at 0 rps the tip-off yaw attitude and yaw rate spreads
+/// are below the non-tip-off ones (published 2.7 vs 3.6 mil and 140 vs 200 mil/s for the 6-in.;
+/// 1.18 vs 3.7 and 46 vs 202 for the 8.5-in.), and by 15 rps the tip-off ψ spread is the larger
+/// (10.0 vs 3.5; 8.1 vs 2.8). The tip-off geometry is reconstructed
+/// (problems/mrl1977_*_tipoff.toml).
+#[test]
+fn tipoff_gives_the_smaller_yaw_errors_at_low_spin_only() {
+    for (tip, plain) in [
+        ("mrl1977_6in_tipoff.toml", "mrl1977_6in.toml"),
+        ("mrl1977_8p5in_tipoff.toml", "mrl1977_8p5in.toml"),
+    ] {
+        let yaw = |name: &str, spin: f64| {
+            let mut d = doc(name);
+            d.set("rail.spin_at_launch_hz", spin).unwrap();
+            let m = run(&d).stats.measured;
+            (m.psi.spread, m.psi_rate.spread)
+        };
+        let (t0, p0) = (yaw(tip, 0.0), yaw(plain, 0.0));
+        assert!(
+            t0.0 < p0.0 && t0.1 < p0.1,
+            "{tip} at 0 rps: {t0:?} vs {p0:?}"
+        );
+        let (t15, p15) = (yaw(tip, 15.0), yaw(plain, 15.0));
+        assert!(t15.0 > p15.0, "{tip} at 15 rps: {t15:?} vs {p15:?}");
+    }
+}
