@@ -522,7 +522,7 @@ fn apply(doc: &ProblemDoc, edits: &[(&str, toml::Value)]) -> Res<ProblemDoc> {
 /// of Tables C-12…C-15 (perfect rockets, profile D, bias not stripped).
 fn variants_section(out: &mut Out, d6: &ProblemDoc, d8: &ProblemDoc) -> Res<()> {
     let couple = toml::Value::String("pod_couple".into());
-    let variants = vec![
+    let variants = [
         Variant {
             name: "bundled",
             why: "trunnion a₁ behind and b₁ above the pitch centre (eqs. A-2, A-5, A-6, P62); F_E along the tube at the departed tube, reaction through the trunnion",
@@ -548,10 +548,19 @@ fn variants_section(out: &mut Out, d6: &ProblemDoc, d8: &ProblemDoc) -> Res<()> 
             eight: vec![("salvo.impingement.scale", tv(0.0))],
         },
     ];
+    // Each reading with the exact (static) relaxation strip and with a straight-line strip.
+    let strips = ["static", "linear"];
     let mut jobs: Vec<(ProblemDoc, bool)> = Vec::new();
-    for v in &variants {
-        let six = apply(d6, &v.six)?;
-        let eight = apply(d8, &v.eight)?;
+    for (v, strip) in variants
+        .iter()
+        .flat_map(|v| strips.iter().map(move |s| (v, *s)))
+    {
+        let mode = [(
+            "salvo.strip_relaxation_bias",
+            toml::Value::String(strip.into()),
+        )];
+        let six = apply(&apply(d6, &v.six)?, &mode)?;
+        let eight = apply(&apply(d8, &v.eight)?, &mode)?;
         jobs.push((six.clone(), false));
         jobs.push((
             apply(&six, &[("launcher.vehicle_pitch_frequency_hz", tv(1.0))])?,
@@ -584,16 +593,14 @@ fn variants_section(out: &mut Out, d6: &ProblemDoc, d8: &ProblemDoc) -> Res<()> 
         })
         .collect::<Res<_>>()?;
     let md = &mut out.md;
-    let _ = writeln!(md, "## Reconciliation: how the exhaust loads the launcher
-
-The launcher's geometry is decoded from Table 2 and App. A (see the problem files); how F_E enters the vehicle equation (A-2) is not legible. Each reading below changes only that; θ spreads in mrad.
-
-| reading | 6-in. nominal θ (pub 4.6) | 6-in. θ at f_nB = 1 Hz (pub 13.6) | C-2 ratio 1 Hz / 2.75 Hz (pub 2.96) | 8.5-in. nominal θ (pub 7.7 C-7, 5.0 C-10) | C-12 launcher-only θ (pub 8.3) | what it is |\n|---|---|---|---|---|---|---|");
-    for (v, r) in variants.iter().zip(runs.chunks(4)) {
+    let _ = writeln!(md, "## Reconciliation: how the exhaust loads the launcher, and how the bias was stripped\n\nThe launcher's geometry is decoded from Table 2 and App. A (see the problem files); how F_E enters the vehicle equation (A-2) is not legible, and §VI says only that the relaxation bias, which had a \"direction and slope\", was stripped. Each reading below changes only those; θ spreads in mrad. \"static\" subtracts each tube's exact rest-attitude change, \"linear\" a least-squares straight line in the firing number per ripple (`salvo.strip_relaxation_bias`). The C-12 column is unstripped by definition (§VI).\n\n| reading | strip | 6-in. nominal θ (pub 4.6) | 6-in. θ at f_nB = 1 Hz (pub 13.6) | C-2 ratio 1 Hz / 2.75 Hz (pub 2.96) | 8.5-in. nominal θ (pub 7.7 C-7, 5.0 C-10) | C-12 launcher-only θ (pub 8.3) | what it is |\n|---|---|---|---|---|---|---|---|");
+    for (k, r) in runs.chunks(4).enumerate() {
+        let v = &variants[k / strips.len()];
         let _ = writeln!(
             md,
-            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
             v.name,
+            strips[k % strips.len()],
             r[0],
             r[1],
             r[1] / r[0],
@@ -602,7 +609,7 @@ The launcher's geometry is decoded from Table 2 and App. A (see the problem file
             v.why
         );
     }
-    let _ = writeln!(md, "\nNo reading reproduces every published number: the one that matches the 6-in. nominal level (no impingement) cannot give the 1 Hz growth of C-2 or the launcher-only intercept of C-12, and the readings with impingement put the coupled vehicle-pitch mode (≈ 1.8 → 2.4 Hz, the value the report's own two-body equations give with Tables 2–3) into resonance with the 6-in. 2 Hz firing rate. The bundled reading is the one the decoded equations support (P62 multiplies F_E by the arm of a tube-parallel force about the pitch centre); the published intercept lies between it and the pod-couple reading.\n");
+    let _ = writeln!(md, "\nNo reading reproduces every published number. The readings with impingement put the coupled vehicle-pitch mode (≈ 1.8 → 2.4 Hz, the value the report's own two-body equations give with Tables 2–3) into resonance with the 6-in. 2 Hz firing rate, so the 6-in. nominal θ is 2–5× the published one. Without impingement the 6-in. nominal level is matched, and with the straight-line strip the C-2 shape appears (a soft vehicle's relaxation is far from linear in the firing number, and a line leaves that residual, ∝ 1/K_B; `tests/mrl1977.rs` pins the mechanism) — but the launcher-only intercept of C-12 and the profile dependence of C-10 then vanish. The bundled reading (force, static strip) is the one the decoded equations support (P62 multiplies F_E by the arm of a tube-parallel force about the pitch centre); the published intercept lies between it and the pod-couple reading.\n");
     Ok(())
 }
 

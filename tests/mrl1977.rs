@@ -714,3 +714,79 @@ fn tipoff_gives_the_smaller_yaw_errors_at_low_spin_only() {
         assert!(t15.0 > p15.0, "{tip} at 15 rps: {t15:?} vs {p15:?}");
     }
 }
+
+/// `strip_relaxation_bias = "linear"`: each ripple's θ and ψ lose their least-squares line in
+/// the firing number, so what is left has zero mean and zero slope per ripple; rates are
+/// untouched.
+#[test]
+fn linear_bias_strip_leaves_no_mean_and_no_slope() {
+    let mut d = doc("mrl1977_6in.toml");
+    d.set_value(
+        "salvo.strip_relaxation_bias",
+        toml::Value::String("linear".into()),
+    )
+    .unwrap();
+    let r = run(&d);
+    for ripple in 0..r.ripples {
+        let v: Vec<_> = r.rockets.iter().filter(|f| f.ripple == ripple).collect();
+        let n = v.len() as f64;
+        let xm = v.iter().map(|f| f.firing as f64).sum::<f64>() / n;
+        for pick in [
+            (|a: &launchopt::sim::salvo::Attitude| a.theta_rad) as fn(&_) -> f64,
+            |a| a.psi_rad,
+        ] {
+            let mean = v.iter().map(|f| pick(&f.measured)).sum::<f64>() / n;
+            let slope: f64 = v
+                .iter()
+                .map(|f| (f.firing as f64 - xm) * pick(&f.measured))
+                .sum();
+            let scale = v.iter().map(|f| pick(&f.at_exit).abs()).fold(0.0, f64::max);
+            assert!(mean.abs() < 1e-12 * scale.max(1e-3), "mean {mean}");
+            assert!(
+                slope.abs() < 1e-10 * scale.max(1e-3) * n * n,
+                "slope {slope}"
+            );
+        }
+        for f in &v {
+            assert_eq!(f.measured.theta_rate_radps, f.at_exit.theta_rate_radps);
+        }
+    }
+    let mut d = doc("mrl1977_6in.toml");
+    d.set_value(
+        "salvo.strip_relaxation_bias",
+        toml::Value::String("line".into()),
+    )
+    .unwrap();
+    assert_eq!(
+        d.validate_salvo().unwrap_err().field,
+        "salvo.strip_relaxation_bias"
+    );
+}
+
+/// The mechanism the C-2 trend points at: launcher relaxation (rocket weight leaving the pod)
+/// is not linear in the firing number, so a straight-line strip of the bias (the report's
+/// "direction and slope") leaves a residual that grows as the vehicle softens (∝ 1/K_B).
+/// Without impingement, the linear strip makes θ at f_nB = 1 Hz well above θ at 2.75 Hz
+/// (published 13.6 vs 4.6; computed ≈ 11.7 vs 6.1, a ratio of 1.9 — the 2× is not
+/// reached), while the exact static strip leaves no such growth (ratio ≈ 1).
+#[test]
+fn linear_strip_of_the_relaxation_bias_grows_with_a_soft_vehicle() {
+    let theta = |strip: &str, f_b: f64| {
+        let mut d = doc("mrl1977_6in.toml");
+        d.set("salvo.impingement.scale", 0.0).unwrap();
+        d.set("launcher.vehicle_pitch_frequency_hz", f_b).unwrap();
+        d.set_value(
+            "salvo.strip_relaxation_bias",
+            toml::Value::String(strip.into()),
+        )
+        .unwrap();
+        mil(run(&d).stats.measured.theta.spread)
+    };
+    let (lin1, lin_nom) = (theta("linear", 1.0), theta("linear", 2.75));
+    let (st1, st_nom) = (theta("static", 1.0), theta("static", 2.75));
+    assert!(lin1 > 1.5 * lin_nom, "linear: {lin1} vs {lin_nom}");
+    assert!(
+        (st1 / st_nom - 1.0).abs() < 0.1,
+        "static: {st1} vs {st_nom}"
+    );
+}

@@ -64,6 +64,23 @@ impl RocketImperfection {
     }
 }
 
+/// Removal of the attitude bias from launcher relaxation (Christensen & Richardson 1977 §VI:
+/// "there was a bias due to rocket weight removal from the launcher ... the direction and
+/// slope of the bias was changed ... The bias was stripped from the data").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BiasStrip {
+    /// The raw tube-exit attitude.
+    None,
+    /// Each rocket's θ and ψ minus the static rest attitude of its tube with the rockets fired
+    /// before it gone: the relaxation exactly.
+    Static,
+    /// Each ripple's θ and ψ minus their least-squares straight line in the firing number: a
+    /// bias described by a "direction and slope", as the report's words suggest it was
+    /// stripped from the recorded data. What the line cannot follow (a relaxation that is not
+    /// linear in the firing number) stays in.
+    Linear,
+}
+
 /// Where the per-rocket imperfections come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ImperfectionSource {
@@ -136,9 +153,9 @@ pub struct Salvo {
     pub imperfections: ImperfectionSource,
     /// Ripples fired and superimposed (§VI: "several ripples were repeated and superimposed").
     pub ripples: usize,
-    /// Subtract from each rocket's pitch attitude the static relaxation of the launcher as the
-    /// rockets before it have left (§VI: "the bias was stripped from the data").
-    pub strip_relaxation_bias: bool,
+    /// How the relaxation bias is removed from the tube-exit attitudes (§VI: "the bias was
+    /// stripped from the data").
+    pub strip_relaxation_bias: BiasStrip,
     /// Fly every rocket on to impact after tube exit.
     pub fly_to_impact: bool,
     /// Give up on a free flight to impact after this time, s.

@@ -16,7 +16,7 @@ use super::validate::{
 use crate::model::launcher::spring_from_frequency;
 use crate::model::rocket::Imperfection;
 use crate::model::salvo::{
-    ImperfectionSource, Impingement, ImpingementLoad, RocketImperfection, Salvo,
+    BiasStrip, ImperfectionSource, Impingement, ImpingementLoad, RocketImperfection, Salvo,
 };
 use crate::model::system::{IntegratorSettings, RailTwist};
 use crate::model::vehicle_launcher::{PartBody, SpringAxis, VehicleLauncher};
@@ -114,8 +114,9 @@ pub struct RawSalvo {
     pub order: Option<toml::Value>,
     #[serde(default = "one")]
     pub ripples: u64,
-    #[serde(default = "yes")]
-    pub strip_relaxation_bias: bool,
+    /// true / "static" (default), "linear", or false / "none" (see `BiasStrip`).
+    #[serde(default)]
+    pub strip_relaxation_bias: Option<toml::Value>,
     #[serde(default)]
     pub fly_to_impact: bool,
     #[serde(default = "max_flight")]
@@ -162,9 +163,6 @@ fn one() -> u64 {
 }
 fn onef() -> f64 {
     1.0
-}
-fn yes() -> bool {
-    true
 }
 fn max_flight() -> f64 {
     300.0
@@ -470,6 +468,22 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
             ),
         ));
     }
+    let strip = match &sv.strip_relaxation_bias {
+        None => BiasStrip::Static,
+        Some(toml::Value::Boolean(true)) => BiasStrip::Static,
+        Some(toml::Value::Boolean(false)) => BiasStrip::None,
+        Some(toml::Value::String(v)) if v == "static" => BiasStrip::Static,
+        Some(toml::Value::String(v)) if v == "linear" => BiasStrip::Linear,
+        Some(toml::Value::String(v)) if v == "none" => BiasStrip::None,
+        Some(other) => {
+            return Err(ProblemError::field(
+                "salvo.strip_relaxation_bias",
+                format!(
+                "{other} is not allowed (allowed: true, false, \"static\", \"linear\", \"none\")"
+            ),
+            ))
+        }
+    };
     let max_flight = check(
         "salvo.max_flight_time_s",
         sv.max_flight_time_s,
@@ -678,7 +692,7 @@ pub fn build(p: RawSalvoProblem, base_dir: &Path) -> R<(String, String, Salvo)> 
         impingement,
         imperfections,
         ripples: sv.ripples as usize,
-        strip_relaxation_bias: sv.strip_relaxation_bias,
+        strip_relaxation_bias: strip,
         fly_to_impact: sv.fly_to_impact,
         max_flight_time_s: max_flight,
         integrator: IntegratorSettings { method, tolerances },

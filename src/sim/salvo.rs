@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::model::launcher::Launcher;
 use crate::model::rocket::Rocket;
-use crate::model::salvo::{ImpingementLoad, RocketImperfection, Salvo};
+use crate::model::salvo::{BiasStrip, ImpingementLoad, RocketImperfection, Salvo};
 use crate::model::system::RailTwist;
 use crate::model::vehicle_launcher::VehicleLauncher;
 use crate::sim::chain::{BodyLoad, Chain, ChainDynamics, ChainState, MAX_JOINTS};
@@ -615,7 +615,7 @@ impl SalvoSimulator {
             steps += out.steps;
             let v = free_flight::view(&out.y);
             let at_exit = attitude(&aim, &v.rot, &(v.rot * v.omega_body));
-            let measured = if s.strip_relaxation_bias {
+            let measured = if s.strip_relaxation_bias == BiasStrip::Static {
                 Attitude {
                     theta_rad: at_exit.theta_rad - bias[0],
                     psi_rad: at_exit.psi_rad - bias[1],
@@ -659,6 +659,9 @@ impl SalvoSimulator {
             }
             y = yl;
             t = t_ign + end.t;
+        }
+        if s.strip_relaxation_bias == BiasStrip::Linear {
+            detrend(&mut rockets);
         }
         Ok(Ripple {
             rockets,
@@ -704,6 +707,35 @@ impl SalvoSimulator {
             });
         }
         Ok([out.y[0], out.y[1]])
+    }
+}
+
+/// `BiasStrip::Linear`: the measured θ and ψ of a ripple minus their least-squares lines in
+/// the firing number (rates untouched, as the report strips the attitude bias only).
+fn detrend(rockets: &mut [FiredRocket]) {
+    let n = rockets.len();
+    if n < 2 {
+        return;
+    }
+    let xm = rockets.iter().map(|r| r.firing as f64).sum::<f64>() / n as f64;
+    let sxx: f64 = rockets.iter().map(|r| (r.firing as f64 - xm).powi(2)).sum();
+    let line = |f: fn(&Attitude) -> f64, rockets: &[FiredRocket]| {
+        let ym = rockets.iter().map(|r| f(&r.at_exit)).sum::<f64>() / n as f64;
+        let sxy: f64 = rockets
+            .iter()
+            .map(|r| (r.firing as f64 - xm) * (f(&r.at_exit) - ym))
+            .sum();
+        (ym, if sxx > 0.0 { sxy / sxx } else { 0.0 })
+    };
+    let (t0, ts) = line(|a| a.theta_rad, rockets);
+    let (p0, ps) = line(|a| a.psi_rad, rockets);
+    for r in rockets.iter_mut() {
+        let dx = r.firing as f64 - xm;
+        r.measured = Attitude {
+            theta_rad: r.at_exit.theta_rad - (t0 + ts * dx),
+            psi_rad: r.at_exit.psi_rad - (p0 + ps * dx),
+            ..r.at_exit
+        };
     }
 }
 
