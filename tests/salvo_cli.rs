@@ -176,3 +176,11 @@ fn impact_flight_time_too_short_names_the_salvo_key() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("salvo.max_flight_time_s"), "{err}");
 }
+
+#[test]
+fn linearize_refuses_a_salvo_problem_clearly() {
+    let o = launchopt().args(["linearize", P6]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("salvo problem"), "{err}");
+}

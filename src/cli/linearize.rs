@@ -10,6 +10,12 @@ use crate::sim::trajectory::Simulator;
 
 pub fn run(problem: &Path, json: Option<&Path>, sets: &[String]) -> Result<(), Failure> {
     let mut doc = ProblemDoc::load(problem).map_err(|e| Failure::input(e.to_string()))?;
+    if doc.is_salvo() {
+        return Err(Failure::input(format!(
+            "{}: a salvo problem (it has a [salvo] table); linearize maps one rocket's launch conditions to its deviation — use simulate, sweep or solve on salvo problems",
+            problem.display()
+        )));
+    }
     for (k, v) in parse_sets(sets)? {
         doc.set(&k, v).map_err(|e| Failure::input(e.to_string()))?;
     }
