@@ -8,6 +8,7 @@ mod common;
 mod history;
 mod invariants;
 mod layering;
+mod montecarlo;
 mod mrl1977;
 mod salvo_cli;
 mod scenario;

@@ -1,0 +1,558 @@
+//! Monte Carlo dispersion (`launchopt montecarlo`, `launchopt merge`): the linear check against
+//! finite-difference sensitivities, statistics against closed forms within their bootstrap
+//! intervals, zero dispersion, tolerance convergence, common random numbers, failures as data,
+//! bitwise determinism over threads and shards, and bad `[dispersion]` input.
+
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use assert_cmd::Command;
+use launchopt::analysis::montecarlo::stats::{mean_cov, PatternStats};
+use launchopt::analysis::montecarlo::{end_points, Bootstrap, MonteCarlo, Outcome, SampleDraw};
+use launchopt::model::dispersion::{LaunchVariation, RoundVariation};
+use launchopt::numerics::distribution::Distribution;
+use launchopt::numerics::random::stream;
+use launchopt::problem::ProblemDoc;
+
+const MC: &str = "problems/cochran1980_montecarlo.toml";
+
+fn launchopt() -> Command {
+    Command::cargo_bin("launchopt").unwrap()
+}
+
+fn doc() -> ProblemDoc {
+    ProblemDoc::load(Path::new(MC)).unwrap()
+}
+
+fn never() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+/// Every `[dispersion]` entry of the bundled problem scaled by `k` (σ and bounds).
+fn scaled(k: f64) -> ProblemDoc {
+    let mut d = doc();
+    for item in [
+        "thrust_misalignment_rad",
+        "thrust_offset_m",
+        "dynamic_imbalance_rad",
+        "cg_offset_m",
+        "impulse_scale",
+        "burn_time_scale",
+        "drag_scale",
+        "elevation_error_rad",
+        "azimuth_error_rad",
+        "launcher_frequency_scale",
+        "launcher_damping_scale",
+        "wind.x_mps",
+        "wind.y_mps",
+    ] {
+        for field in ["sigma", "low", "high"] {
+            let key = format!("dispersion.{item}.{field}");
+            if let Some(v) = d.get(&key) {
+                d.set(&key, v * k).unwrap();
+            }
+        }
+    }
+    d
+}
+
+fn sigma(d: &ProblemDoc, item: &str) -> f64 {
+    d.get(&format!("dispersion.{item}.sigma")).unwrap()
+}
+
+/// Small dispersions: σ in range and deflection equals the linearised prediction
+/// (central-difference sensitivity of the impact point to each dispersed input, combined in
+/// quadrature) within 3 % at N = 4000. The magnitudes with a uniform direction enter as their
+/// two components, each N(0, σ²) for a Rayleigh(σ) magnitude; the truncated normals at ±4σ
+/// have σ within 0.05 % of the untruncated one.
+///
+/// The sampling error of a σ from 4000 samples is 1/√8000 = 1.1 %, so 3 % is 2.7 standard
+/// errors. Measured (2026-12-15), deflection σ against the prediction of 20.70 m: seed 7
+/// −0.6 %, seed 8 −0.1 %, seed 9 −1.0 %, and the bundled seed 1980 +3.0 % (a 2.7σ draw); range
+/// σ within 1.6 % for all four. The test uses seed 7 so that it tests the linearisation, not the
+/// luck of one seed.
+#[test]
+fn small_dispersions_match_the_linearised_prediction() {
+    let mut d = scaled(0.1);
+    d.set_value("dispersion.seed", toml::Value::Integer(7))
+        .unwrap();
+    // A generic key as well: the ignition mass, ±0.1 kg (1σ), truncated at ±0.4 kg.
+    let mut key = toml::Table::new();
+    key.insert("key".into(), "rocket.mass_ignition_kg".into());
+    key.insert("distribution".into(), "truncated_normal".into());
+    key.insert("sigma".into(), 0.1.into());
+    key.insert("low".into(), (-0.4).into());
+    key.insert("high".into(), 0.4.into());
+    d.set_value(
+        "dispersion.key",
+        toml::Value::Array(vec![toml::Value::Table(key)]),
+    )
+    .unwrap();
+    let mc = MonteCarlo::new(&d).unwrap();
+    let m0 = d.get("rocket.mass_ignition_kg").unwrap();
+    let zero = SampleDraw {
+        launch: LaunchVariation::default(),
+        rounds: vec![RoundVariation::default()],
+        keys: vec![m0],
+    };
+    let point = |draw: SampleDraw| match mc.fly_draw(0, draw).outcome {
+        Outcome::Flown { rounds } => rounds[0].compliant_m,
+        Outcome::Failed { reason, .. } => panic!("{reason}"),
+    };
+    type Edit = Box<dyn Fn(&mut SampleDraw, f64)>;
+    let round =
+        |f: fn(&mut RoundVariation, f64)| -> Edit { Box::new(move |s, h| f(&mut s.rounds[0], h)) };
+    let launch =
+        |f: fn(&mut LaunchVariation, f64)| -> Edit { Box::new(move |s, h| f(&mut s.launch, h)) };
+    let wind = sigma(&d, "wind.x_mps");
+    let inputs: Vec<(&str, f64, Edit)> = vec![
+        (
+            "misalignment y",
+            sigma(&d, "thrust_misalignment_rad"),
+            round(|r, h| r.misalignment_rad = h),
+        ),
+        (
+            "misalignment z",
+            sigma(&d, "thrust_misalignment_rad"),
+            round(|r, h| {
+                r.misalignment_rad = h;
+                r.misalignment_dir_rad = FRAC_PI_2;
+            }),
+        ),
+        (
+            "offset y",
+            sigma(&d, "thrust_offset_m"),
+            round(|r, h| r.thrust_offset_m = h),
+        ),
+        (
+            "offset z",
+            sigma(&d, "thrust_offset_m"),
+            round(|r, h| {
+                r.thrust_offset_m = h;
+                r.thrust_offset_dir_rad = FRAC_PI_2;
+            }),
+        ),
+        (
+            "imbalance y",
+            sigma(&d, "dynamic_imbalance_rad"),
+            round(|r, h| r.imbalance_rad = h),
+        ),
+        (
+            "imbalance z",
+            sigma(&d, "dynamic_imbalance_rad"),
+            round(|r, h| {
+                r.imbalance_rad = h;
+                r.imbalance_dir_rad = FRAC_PI_2;
+            }),
+        ),
+        (
+            "cg y",
+            sigma(&d, "cg_offset_m"),
+            round(|r, h| r.cg_offset_m = h),
+        ),
+        (
+            "cg z",
+            sigma(&d, "cg_offset_m"),
+            round(|r, h| {
+                r.cg_offset_m = h;
+                r.cg_offset_dir_rad = FRAC_PI_2;
+            }),
+        ),
+        (
+            "impulse",
+            sigma(&d, "impulse_scale"),
+            round(|r, h| r.impulse_scale = 1.0 + h),
+        ),
+        (
+            "burn time",
+            sigma(&d, "burn_time_scale"),
+            round(|r, h| r.burn_time_scale = 1.0 + h),
+        ),
+        (
+            "drag",
+            sigma(&d, "drag_scale"),
+            round(|r, h| r.drag_scale = 1.0 + h),
+        ),
+        (
+            "elevation",
+            sigma(&d, "elevation_error_rad"),
+            launch(|l, h| l.elevation_error_rad = h),
+        ),
+        (
+            "azimuth",
+            sigma(&d, "azimuth_error_rad"),
+            launch(|l, h| l.azimuth_error_rad = h),
+        ),
+        (
+            "frequency",
+            sigma(&d, "launcher_frequency_scale"),
+            launch(|l, h| l.frequency_scale = 1.0 + h),
+        ),
+        (
+            "damping",
+            sigma(&d, "launcher_damping_scale"),
+            launch(|l, h| l.damping_scale = 1.0 + h),
+        ),
+        ("wind x", wind, launch(|l, h| l.wind_mps[0] = h)),
+        ("wind y", wind, launch(|l, h| l.wind_mps[1] = h)),
+        ("mass", 0.1, Box::new(move |s, h| s.keys[0] = m0 + h)),
+    ];
+    let mut var = [0.0f64; 2];
+    for (name, s, edit) in &inputs {
+        let mut plus = zero.clone();
+        edit(&mut plus, *s);
+        let mut minus = zero.clone();
+        edit(&mut minus, -*s);
+        let (p, m) = (point(plus), point(minus));
+        for axis in 0..2 {
+            // (p − m)/2 is the sensitivity times σ.
+            let ds = 0.5 * (p[axis] - m[axis]);
+            var[axis] += ds * ds;
+        }
+        eprintln!(
+            "{name}: Δrange {:+.3} m, Δdeflection {:+.3} m per σ",
+            0.5 * (p[0] - m[0]),
+            0.5 * (p[1] - m[1])
+        );
+    }
+    let records = mc.run(0..4000, &never(), &|| {});
+    let (c, _) = end_points(&records);
+    assert_eq!(c.len(), 4000);
+    let (_, cov) = mean_cov(&c);
+    let predicted = [var[0].sqrt(), var[1].sqrt()];
+    let measured = [cov[(0, 0)].sqrt(), cov[(1, 1)].sqrt()];
+    eprintln!("σ range: predicted {:.3} m, measured {:.3} m; σ deflection: predicted {:.3} m, measured {:.3} m", predicted[0], measured[0], predicted[1], measured[1]);
+    for axis in 0..2 {
+        approx::assert_relative_eq!(measured[axis], predicted[axis], max_relative = 0.03);
+    }
+}
+
+/// No dispersion: every sample flies the nominal rocket, bit for bit.
+#[test]
+fn zero_dispersion_flies_the_nominal_rocket() {
+    let d = scaled(0.0);
+    let mc = MonteCarlo::new(&d).unwrap();
+    let nominal = mc.nominal();
+    for rec in mc.run(0..6, &never(), &|| {}) {
+        match rec.outcome {
+            Outcome::Flown { rounds } => {
+                assert_eq!(
+                    rounds[0].compliant_m, nominal.compliant_m,
+                    "sample {}",
+                    rec.index
+                );
+                assert_eq!(rounds[0].rigid_m, nominal.rigid_m, "sample {}", rec.index);
+            }
+            Outcome::Failed { reason, .. } => panic!("{reason}"),
+        }
+    }
+}
+
+/// The bundled tolerance: nominal and drawn rockets land within 0.1 m of rtol = atol = 1e-10
+/// flights (the pattern's σ is hundreds of metres).
+#[test]
+fn the_bundled_tolerance_converges_to_a_tenth_of_a_metre() {
+    let d = doc();
+    let mut tight = d.clone();
+    tight.set("integrator.rtol", 1e-10).unwrap();
+    tight.set("integrator.atol", 1e-10).unwrap();
+    let (a, b) = (
+        MonteCarlo::new(&d).unwrap(),
+        MonteCarlo::new(&tight).unwrap(),
+    );
+    let miss = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+    assert!(miss(a.nominal().compliant_m, b.nominal().compliant_m) < 0.1);
+    let ra = a.run(0..4, &never(), &|| {});
+    let rb = b.run(0..4, &never(), &|| {});
+    let (ca, ga) = end_points(&ra);
+    let (cb, gb) = end_points(&rb);
+    for i in 0..4 {
+        let (m1, m2) = (miss(ca[i], cb[i]), miss(ga[i], gb[i]));
+        eprintln!("sample {i}: compliant {m1:.4} m, rigid {m2:.4} m");
+        assert!(m1 < 0.1 && m2 < 0.1, "sample {i}: {m1} m, {m2} m");
+    }
+}
+
+/// A circular normal of σ = 10 m (about an arbitrary aim): CEP = 1.1774 σ and the probable
+/// errors 0.6745 σ fall inside their bootstrap intervals; a known covariance gives its ellipse.
+#[test]
+fn statistics_match_closed_forms_within_their_intervals() {
+    let n = Distribution::Normal { sigma: 10.0 };
+    let mut rng = stream(5, 0);
+    let pts: Vec<[f64; 2]> = (0..4000)
+        .map(|_| [2000.0 + n.sample(&mut rng), 30.0 + n.sample(&mut rng)])
+        .collect();
+    let b = Bootstrap::default();
+    let iv = b.pair(&pts, [2000.0, 30.0], &pts, [2000.0, 30.0]);
+    let inside = |i: &launchopt::analysis::montecarlo::Interval, x: f64| i.low <= x && x <= i.high;
+    assert!(inside(&iv.a[0], 11.774), "CEP {:?}", iv.a[0]);
+    assert!(inside(&iv.a[2], 10.0) && inside(&iv.a[3], 10.0));
+    // PE = 0.6745 σ: inside the σ interval scaled by the same factor.
+    let s = PatternStats::of(&pts, [2000.0, 30.0]);
+    assert!(iv.a[2].low * 0.6745 <= 6.745 && 6.745 <= iv.a[2].high * 0.6745);
+    approx::assert_relative_eq!(s.pe_range_m, 0.6745 * s.sigma_range_m, max_relative = 1e-4);
+    // A known covariance: axes 30 m and 10 m, major axis 20° from the range axis.
+    let a = 20f64.to_radians();
+    let (sa, ca) = a.sin_cos();
+    let unit = Distribution::Normal { sigma: 1.0 };
+    let pts: Vec<[f64; 2]> = (0..4000)
+        .map(|_| {
+            let (u, v) = (30.0 * unit.sample(&mut rng), 10.0 * unit.sample(&mut rng));
+            [ca * u - sa * v, sa * u + ca * v]
+        })
+        .collect();
+    let s = PatternStats::of(&pts, [0.0, 0.0]);
+    let iv = b.pair(&pts, [0.0, 0.0], &pts, [0.0, 0.0]);
+    assert!(
+        inside(&iv.a[4], std::f64::consts::PI * 300.0),
+        "area {:?}",
+        iv.a[4]
+    );
+    // Semi-axes: standard error of a standard deviation ≈ σ/√(2n) ≈ 1.1 %; allow 4 of them.
+    approx::assert_relative_eq!(s.ellipse.semi_major_m, 30.0, max_relative = 0.045);
+    approx::assert_relative_eq!(s.ellipse.semi_minor_m, 10.0, max_relative = 0.045);
+    approx::assert_abs_diff_eq!(s.ellipse.orientation_rad, a, epsilon = 0.02);
+}
+
+/// Common random numbers: the paired interval of the compliant/rigid CEP ratio is narrower
+/// than the unpaired one.
+#[test]
+fn paired_ratio_intervals_are_narrower_than_unpaired_ones() {
+    let mc = MonteCarlo::new(&doc()).unwrap();
+    let records = mc.run(0..300, &never(), &|| {});
+    let r = launchopt::analysis::montecarlo::MonteCarloResult::of(
+        mc.identity(300, Bootstrap::default()),
+        &records,
+        false,
+    );
+    let (p, u) = (r.ratio.cep.unwrap(), r.ratio.cep_unpaired.unwrap());
+    eprintln!("paired {p:?}, unpaired {u:?}");
+    assert!(p.high - p.low < 0.8 * (u.high - u.low));
+    assert_eq!(p.value, u.value);
+}
+
+fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().to_string(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Byte-identical outputs for 1 and 2 threads, and for one process against 4 shards flown as
+/// separate processes and merged; shards of another run, a missing or a repeated shard are
+/// rejected.
+#[test]
+fn threads_and_shards_give_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let run = |args: &[&str]| {
+        launchopt()
+            .args(["montecarlo", MC, "--n", "24", "--bootstrap", "200"])
+            .args(args)
+            .assert()
+            .success();
+    };
+    run(&["--threads", "1", "--out", t.join("one").to_str().unwrap()]);
+    run(&["--threads", "2", "--out", t.join("two").to_str().unwrap()]);
+    let one = files_of(&t.join("one"));
+    assert!(one.iter().any(|(n, _)| n == "samples.csv") && one.len() == 7);
+    assert_eq!(one, files_of(&t.join("two")));
+    let mut shards = Vec::new();
+    for k in 0..4 {
+        let f = t.join(format!("s{k}.json"));
+        run(&["--shard", &format!("{k}/4"), "--out", f.to_str().unwrap()]);
+        shards.push(f.to_str().unwrap().to_string());
+    }
+    let merged = t.join("merged");
+    launchopt()
+        .args(["merge", merged.to_str().unwrap()])
+        .args(&shards)
+        .assert()
+        .success();
+    assert_eq!(one, files_of(&merged));
+    // A shard of another run (another seed: another problem hash).
+    let other = t.join("other.json");
+    run(&[
+        "--shard",
+        "1/4",
+        "--set",
+        "dispersion.seed=7",
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    let bad = |list: Vec<&str>, expect: &str| {
+        let out = launchopt()
+            .args(["merge", t.join("bad").to_str().unwrap()])
+            .args(list)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{err}");
+        assert!(!t.join("bad").exists());
+    };
+    bad(
+        vec![&shards[0], other.to_str().unwrap(), &shards[2], &shards[3]],
+        "problem hash",
+    );
+    bad(
+        vec![&shards[0], &shards[1], &shards[2]],
+        "shards missing: 3 of 4",
+    );
+    bad(
+        vec![&shards[0], &shards[1], &shards[1], &shards[2], &shards[3]],
+        "appears twice",
+    );
+}
+
+/// A sample that cannot fly is counted and listed with its draws and the reason, and the run
+/// exits non-zero when more than `max_failure_fraction` fail (the outputs are still written).
+#[test]
+fn failed_samples_are_listed_and_fail_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("p.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "base = {:?}\n[[dispersion.key]]\nkey = \"rail.detent_force_n\"\ndistribution = \"uniform\"\nlow = 0.0\nhigh = 150000.0\n",
+            std::fs::canonicalize(MC).unwrap()
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = launchopt()
+        .args([
+            "montecarlo",
+            p.to_str().unwrap(),
+            "--n",
+            "10",
+            "--bootstrap",
+            "50",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("max_failure_fraction"), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("montecarlo.json")).unwrap()).unwrap();
+    let failures = json["failures"].as_array().unwrap();
+    assert!(!failures.is_empty());
+    assert!(failures[0]["reason"].as_str().unwrap().contains("detent"));
+    assert!(failures[0]["draw"]["keys"][0].as_f64().unwrap() > 8170.0);
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.contains(",failed,")));
+    assert_eq!(
+        json["samples_flown"].as_u64().unwrap() + failures.len() as u64,
+        10
+    );
+}
+
+/// `--target-ci` stops at a batch boundary when the CEP ratio's interval is narrow enough, and
+/// is as deterministic as a fixed sample count.
+#[test]
+fn target_ci_stops_early_and_deterministically() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |dir: &str| {
+        launchopt()
+            .args([
+                "montecarlo",
+                MC,
+                "--n",
+                "400",
+                "--batch",
+                "40",
+                "--target-ci",
+                "0.1",
+                "--bootstrap",
+                "200",
+                "--out",
+            ])
+            .arg(tmp.path().join(dir))
+            .assert()
+            .success();
+        std::fs::read(tmp.path().join(dir).join("montecarlo.json")).unwrap()
+    };
+    let a = run("a");
+    assert_eq!(a, run("b"));
+    let json: serde_json::Value = serde_json::from_slice(&a).unwrap();
+    let done = json["samples_done"].as_u64().unwrap();
+    assert!(done < 400 && done.is_multiple_of(40), "{done}");
+    let cep = &json["ratio"]["cep"];
+    let hw = 0.5 * (cep["high"].as_f64().unwrap() - cep["low"].as_f64().unwrap());
+    assert!(hw / cep["value"].as_f64().unwrap() < 0.1);
+}
+
+/// Bad `[dispersion]` input exits 2 naming the field and writes nothing.
+#[test]
+fn bad_dispersion_input_names_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases: [(&str, &str, &str); 7] = [
+        (
+            "dispersion.thrust_misalignment_rad.sigma=-0.001",
+            "",
+            "dispersion.thrust_misalignment_rad.sigma",
+        ),
+        (
+            "dispersion.impulse_scale.low=0.05",
+            "",
+            "dispersion.impulse_scale.low",
+        ),
+        (
+            "dispersion.impulse_scale={distribution=\"normal\",sigma=0.01}",
+            "",
+            "truncated_normal",
+        ),
+        (
+            "dispersion.thrust_misalignment_rad={distribution=\"normal\",sigma=0.001}",
+            "",
+            "negative magnitude",
+        ),
+        (
+            "",
+            "key = \"rocket.no_such_key\"\ndistribution = \"normal\"\nsigma = 1.0",
+            "dispersion.key[0]",
+        ),
+        (
+            "",
+            "key = \"launcher.kind\"\ndistribution = \"normal\"\nsigma = 1.0",
+            "not a number",
+        ),
+        (
+            "",
+            "key = \"rocket.mass_ignition_kg\"\ndistribution = \"normal\"\nsigma = 1.0",
+            "truncated_normal",
+        ),
+    ];
+    for (i, (set, key, expect)) in cases.iter().enumerate() {
+        let p = tmp.path().join(format!("p{i}.toml"));
+        let mut text = format!("base = {:?}\n", std::fs::canonicalize(MC).unwrap());
+        if !key.is_empty() {
+            text.push_str(&format!("[[dispersion.key]]\n{key}\n"));
+        }
+        std::fs::write(&p, text).unwrap();
+        let out = tmp.path().join(format!("out{i}"));
+        let mut cmd = launchopt();
+        cmd.args(["montecarlo", p.to_str().unwrap(), "--n", "4", "--out"])
+            .arg(&out);
+        if !set.is_empty() {
+            cmd.args(["--set", set]);
+        }
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {err}");
+        assert!(err.contains(expect), "case {i}: {err}");
+        assert!(!out.exists(), "case {i}: output written");
+    }
+}
