@@ -556,3 +556,124 @@ fn bad_dispersion_input_names_the_field() {
         assert!(!out.exists(), "case {i}: output written");
     }
 }
+
+/// A Monte Carlo objective (`design.objective = "cep"`, …): every design flies the fixed sample
+/// set, so the objective is a pure function of the design — the same value twice, and exactly
+/// the statistic ratio an independent `MonteCarlo` run of that design gives. The second design
+/// takes its rigid side from the cache the first filled (same rigid reference): the equality
+/// checks that cache as well.
+#[test]
+fn a_montecarlo_objective_is_the_fixed_sample_sets_ratio() {
+    use launchopt::analysis::montecarlo::Statistic;
+    use launchopt::optimize::DesignObjective;
+    let mut d = ProblemDoc::load(Path::new("problems/cochran1980_solve_montecarlo.toml")).unwrap();
+    d.set("design.montecarlo.n", 40.0).unwrap();
+    for (name, stat) in [
+        ("cep", Statistic::Cep),
+        ("sigma_deflection", Statistic::SigmaDeflection),
+    ] {
+        let mut d = d.clone();
+        d.set_toml("design.objective", toml::Value::String(name.into()))
+            .unwrap();
+        let obj = launchopt::study::solve::objective_of(d.clone()).unwrap();
+        for f in [5.0, 20.0] {
+            let a = obj.evaluate(&[f]).unwrap();
+            let b = obj.evaluate(&[f]).unwrap();
+            assert_eq!(a.value.to_bits(), b.value.to_bits());
+            let mut doc_f = d.clone();
+            doc_f.set("launcher.frequency_hz", f).unwrap();
+            let mc = MonteCarlo::new(&doc_f).unwrap();
+            let records = mc.run(0..40, &never(), &|| {});
+            let (c, r) = end_points(&records);
+            let nominal = mc.nominal();
+            let want = stat.of(&c, nominal.compliant_m) / stat.of(&r, nominal.rigid_m);
+            assert_eq!(a.value.to_bits(), want.to_bits(), "{name} at {f} Hz");
+            let stats = a.details.montecarlo.unwrap();
+            assert_eq!((stats.samples, stats.samples_failed), (40, 0));
+        }
+    }
+}
+
+/// `launchopt solve` on a Monte Carlo objective reports the optimum's statistics with
+/// intervals beside the rigid reference's and writes the optimum's Monte Carlo output set.
+#[test]
+fn solve_on_montecarlo_reports_the_optimum_and_the_rigid_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = launchopt()
+        .args([
+            "solve",
+            "problems/cochran1980_solve_montecarlo.toml",
+            "--set",
+            "design.montecarlo.n=60",
+            "--set",
+            "design.samples=6",
+            "--set",
+            "design.local_evaluations=8",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("rigid reference"), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("solve.json")).unwrap()).unwrap();
+    let m = &json["montecarlo"];
+    assert_eq!(m["samples_done"], 60);
+    let best = json["result"]["best"]["ratio"].as_f64().unwrap();
+    let ratio = m["ratio"]["cep"]["value"].as_f64().unwrap();
+    assert_eq!(best.to_bits(), ratio.to_bits(), "{best} vs {ratio}");
+    for side in ["compliant", "rigid"] {
+        let cep = &m[side]["intervals"]["cep"];
+        assert!(cep["low"].as_f64().unwrap() <= cep["value"].as_f64().unwrap());
+        assert!(cep["value"].as_f64().unwrap() <= cep["high"].as_f64().unwrap());
+    }
+    for f in ["samples.csv", "montecarlo.json", "scatter.svg"] {
+        assert!(dir.path().join("montecarlo").join(f).exists(), "{f}");
+    }
+    let md = std::fs::read_to_string(dir.path().join("solve.md")).unwrap();
+    assert!(md.contains("Monte Carlo at the optimum"), "{md}");
+}
+
+/// A Monte Carlo objective needs `[dispersion]`; `design.montecarlo.n` needs a Monte Carlo
+/// objective; tolerances are not design variables.
+#[test]
+fn bad_montecarlo_objectives_name_the_field() {
+    for (problem, sets, field) in [
+        (
+            "problems/cochran1980_solve_frequency.toml",
+            vec!["design.objective=\"cep\""],
+            "design.objective",
+        ),
+        (
+            "problems/cochran1980_solve_montecarlo.toml",
+            vec!["design.objective=\"angular\""],
+            "design.montecarlo.n",
+        ),
+        (
+            "problems/cochran1980_solve_montecarlo.toml",
+            vec!["design.montecarlo.n=5"],
+            "design.montecarlo.n",
+        ),
+        (
+            "problems/cochran1980_solve_montecarlo.toml",
+            vec!["design.robust=\"sampled\""],
+            "design.robust",
+        ),
+    ] {
+        let mut cmd = launchopt();
+        cmd.args(["solve", problem]);
+        for s in &sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+        assert!(err.contains(field), "{sets:?}: {err}");
+    }
+}

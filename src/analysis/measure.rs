@@ -8,6 +8,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use super::deviation::Deviation;
+use super::montecarlo::Statistic;
 use super::pattern::PatternStats;
 use super::AnalysisError;
 use crate::model::scenario::{EndCondition, Scenario};
@@ -187,6 +188,9 @@ pub enum Dispersion {
     Deviation(Measure),
     /// The pattern of many rounds.
     Pattern(PatternMeasure),
+    /// A Monte Carlo statistic of the end points of a fixed sample set drawn from the
+    /// problem's `[dispersion]` (docs/design.md §1.6).
+    MonteCarlo(Statistic),
 }
 
 impl Dispersion {
@@ -194,6 +198,7 @@ impl Dispersion {
         match self {
             Dispersion::Deviation(m) => m.name(),
             Dispersion::Pattern(m) => m.name(),
+            Dispersion::MonteCarlo(m) => m.name(),
         }
     }
 
@@ -226,6 +231,10 @@ impl Dispersion {
             Dispersion::Pattern(PatternMeasure::Impact) if scenario.end != EndCondition::Impact => {
                 bad("'impact' needs the rounds flown to impact (end.condition = \"impact\")".into())
             }
+            Dispersion::MonteCarlo(m) if scenario.end == EndCondition::TubeExit => bad(format!(
+                "'{}' is a statistic of end points, but end.condition = \"tube_exit\" has none (use \"impact\", \"range\" or \"time\")",
+                m.name()
+            )),
             _ => Ok(()),
         }
     }
@@ -240,10 +249,14 @@ impl FromStr for Dispersion {
         if let Some(m) = PatternMeasure::parse(s) {
             return Ok(Dispersion::Pattern(m));
         }
+        if let Some(m) = Statistic::from_name(s) {
+            return Ok(Dispersion::MonteCarlo(m));
+        }
         Err(UnknownName(format!(
-            "'{s}' is not a measure (allowed: {}; for a pattern of rounds: {})",
+            "'{s}' is not a measure (allowed: {}; for a pattern of rounds: {}; Monte Carlo over [dispersion]: {})",
             allowed(Measure::ALL.iter().map(|m| m.name())),
-            allowed(PatternMeasure::ALL.iter().map(|m| m.name()))
+            allowed(PatternMeasure::ALL.iter().map(|m| m.name())),
+            allowed(Statistic::ALL.iter().map(|m| m.name()))
         )))
     }
 }

@@ -167,6 +167,13 @@ pub fn sweep(
             m,
             progress,
         )?))),
+        Dispersion::MonteCarlo(m) => Err(AnalysisError::setting(
+            "--measure",
+            format!(
+                "'{}' is a Monte Carlo statistic: sweeping it is not available; use it as a design.objective (launchopt solve), or run launchopt montecarlo at each value",
+                m.name()
+            ),
+        )),
     }
 }
 

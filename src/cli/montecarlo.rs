@@ -68,7 +68,7 @@ fn interval_text(i: &Option<Interval>) -> String {
     }
 }
 
-fn print_summary(r: &MonteCarloResult) {
+pub(super) fn print_summary(r: &MonteCarloResult) {
     let id = &r.identity;
     println!(
         "{}: {} samples ({} flown, {} failed), {} round(s) each, end {}; seed {}",

@@ -145,6 +145,18 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
             o.modes_loaded_hz, o.modes_after_hz
         );
     }
+    if let Some(m) = &report.montecarlo {
+        println!(
+            "  Monte Carlo at the optimum (the fixed sample set flown again, every record kept):"
+        );
+        super::montecarlo::print_summary(m);
+    } else if let Some(m) = &r.best.details.montecarlo {
+        println!(
+            "  Monte Carlo at the best design: CEP {:.2} m (rigid {:.2} m), σ range {:.2} m (rigid {:.2}), σ deflection {:.2} m (rigid {:.2}); {} samples",
+            m.compliant.cep_m, m.rigid.cep_m, m.compliant.sigma_range_m, m.rigid.sigma_range_m,
+            m.compliant.sigma_deflection_m, m.rigid.sigma_deflection_m, m.samples
+        );
+    }
     println!("  distinct local optima:");
     println!("    {:>3} {:>10} {:>12}  design", "#", "ratio", "violation");
     for (i, o) in r.optima.iter().enumerate() {

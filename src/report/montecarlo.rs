@@ -547,7 +547,10 @@ pub fn scatter_svg(
                 .x_label_area_size(45)
                 .y_label_area_size(70)
                 .build_cartesian_2d(x0..x1, y0..y1)?;
+            let (fx, fy) = (plot::tick_format(x0, x1), plot::tick_format(y0, y1));
             ctx.configure_mesh()
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
                 .x_desc("deflection from the nominal point, m (right positive)")
                 .y_desc("range from the nominal point, m")
                 .light_line_style(RGBColor(235, 235, 235))

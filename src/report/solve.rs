@@ -12,6 +12,7 @@ use super::ReportError;
 use crate::analysis::history::{deviation_history, launcher_history};
 use crate::analysis::ideal::IdealLaunch;
 use crate::analysis::measure::Dispersion;
+use crate::analysis::montecarlo::MonteCarloResult;
 use crate::optimize::slices::Slice;
 use crate::optimize::solve::SolveResult;
 use crate::sim::{Attitude, Round, Simulator};
@@ -29,6 +30,8 @@ struct SolveJson<'a> {
     result: &'a Result_,
     ideal_launch: Option<&'a IdealLaunch>,
     slices: &'a [Slice],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    montecarlo: Option<&'a MonteCarloResult>,
 }
 
 pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<String, ReportError> {
@@ -39,6 +42,7 @@ pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<Stri
         result: &report.result,
         ideal_launch: report.ideal_launch.as_ref(),
         slices: &report.slices,
+        montecarlo: report.montecarlo.as_ref(),
     };
     Ok(serde_json::to_string_pretty(&j)?)
 }
@@ -68,7 +72,9 @@ pub fn write_all(
             "**Interrupted**: the result is the best found before the stop.\n"
         );
     }
-    if is_pattern(obj) {
+    if let Dispersion::MonteCarlo(_) = spec.objective {
+        let _ = writeln!(md, "Objective: Monte Carlo `{}` ratio to the rigid launcher, over samples 0 … {} of `[dispersion]` (the same samples for every design and both launchers); {} evaluations (seed {}).\n", spec.objective.name(), spec.montecarlo_samples.saturating_sub(1), r.evaluations, spec.search.seed);
+    } else if is_pattern(obj) {
         let _ = writeln!(md, "Objective: `{}` ratio to the same salvo on the rigid launcher (σ over every rocket of every ripple); {} evaluations (seed {}).\n", spec.objective.name(), r.evaluations, spec.search.seed);
     } else {
         let _ = writeln!(md, "Objective: `{}` ratio to the rigid launcher (robust over the imperfection direction: {}); {} evaluations (seed {}).\n", spec.objective.name(), spec.robust.name(), r.evaluations, spec.search.seed);
@@ -95,6 +101,9 @@ pub fn write_all(
     let _ = writeln!(md, ".\n");
     if let Some(o) = &r.best.details.salvo {
         salvo_table(&mut md, o);
+    }
+    if let Some(m) = &report.montecarlo {
+        montecarlo_table(&mut md, m);
     }
     let _ = writeln!(md, "## Every distinct local optimum\n\n| # | design | ratio | max violation | start | evaluations |\n|---|---|---|---|---|---|");
     for (i, o) in r.optima.iter().enumerate() {
@@ -197,7 +206,20 @@ pub fn write_all(
         files.push((file.clone(), svg(&c)?));
         let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
     }
-    if is_pattern(obj) {
+    if let Some(m) = &report.montecarlo {
+        // The optimum's Monte Carlo output set, as `launchopt montecarlo` writes it.
+        let id = &m.identity;
+        for (f, bytes) in super::montecarlo::files(
+            m,
+            &id.dispersion,
+            &report.montecarlo_records,
+            &id.description,
+        )? {
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            files.push((format!("montecarlo/{f}"), text));
+        }
+        let _ = writeln!(md, "![impact pattern at the optimum](montecarlo/scatter.svg)\n\nThe optimum's Monte Carlo report: [montecarlo/montecarlo.md](montecarlo/montecarlo.md) (samples, draws, histograms, convergence).\n");
+    } else if is_pattern(obj) {
         salvo_figures(obj, r, &mut md, &mut files)?;
     } else {
         flight_figures(obj, r, &mut md, &mut files)?;
@@ -208,6 +230,10 @@ pub fn write_all(
     // as it was. Figures of an earlier run that this run does not produce are removed so the
     // directory never mixes two runs.
     std::fs::create_dir_all(dir).map_err(|e| ReportError::io(dir, e))?;
+    if report.montecarlo.is_some() {
+        let sub = dir.join("montecarlo");
+        std::fs::create_dir_all(&sub).map_err(|e| ReportError::io(&sub, e))?;
+    }
     if let Ok(entries) = std::fs::read_dir(dir) {
         for entry in entries.flatten() {
             let name = entry.file_name().to_string_lossy().to_string();
@@ -231,6 +257,86 @@ pub fn write_all(
     atomic::write_set(&set)?;
     written.extend(files.iter().map(|(name, _)| name.clone()));
     Ok(written)
+}
+
+/// The Monte Carlo statistics of the optimum beside its rigid reference, with 95 % bootstrap
+/// intervals, in metres and mrad at the nominal range.
+fn montecarlo_table(md: &mut String, m: &MonteCarloResult) {
+    let id = &m.identity;
+    let _ = writeln!(
+        md,
+        "### Monte Carlo at the optimum\n\n{} samples ({} flown, {} failed), end {}, nominal range {:.1} m; {} % bootstrap intervals ({} replicates).\n",
+        m.samples_done,
+        m.samples_flown,
+        m.failures.len(),
+        id.end,
+        id.nominal.range_m,
+        100.0 * id.bootstrap.level,
+        id.bootstrap.replicates
+    );
+    let _ = writeln!(
+        md,
+        "| statistic | optimum | rigid reference | ratio (paired) |\n|---|---|---|---|"
+    );
+    let iv = |i: &crate::analysis::montecarlo::Interval, unit: &str| {
+        format!("{:.2} {unit} [{:.2}, {:.2}]", i.value, i.low, i.high)
+    };
+    let ratio = |i: &Option<crate::analysis::montecarlo::Interval>| match i {
+        Some(i) => format!("{:.3} [{:.3}, {:.3}]", i.value, i.low, i.high),
+        None => "—".to_string(),
+    };
+    let (c, g) = (&m.compliant, &m.rigid);
+    for (name, a, b, q) in [
+        (
+            "CEP about the MPI",
+            &c.intervals.cep,
+            &g.intervals.cep,
+            &m.ratio.cep,
+        ),
+        (
+            "CEP about the aim",
+            &c.intervals.cep_aim,
+            &g.intervals.cep_aim,
+            &m.ratio.cep_aim,
+        ),
+        (
+            "σ range",
+            &c.intervals.sigma_range,
+            &g.intervals.sigma_range,
+            &m.ratio.sigma_range,
+        ),
+        (
+            "σ deflection",
+            &c.intervals.sigma_deflection,
+            &g.intervals.sigma_deflection,
+            &m.ratio.sigma_deflection,
+        ),
+    ] {
+        let _ = writeln!(
+            md,
+            "| {name} | {} | {} | {} |",
+            iv(a, "m"),
+            iv(b, "m"),
+            ratio(q)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "| 1σ ellipse area | {} | {} | {} |",
+        iv(&c.intervals.ellipse_area, "m²"),
+        iv(&g.intervals.ellipse_area, "m²"),
+        ratio(&m.ratio.ellipse_area)
+    );
+    let _ = writeln!(
+        md,
+        "| CEP as an angle | {:.3} mrad ({:.2} mil) | {:.3} mrad ({:.2} mil) | |",
+        c.cep.mrad, c.cep.mil, g.cep.mrad, g.cep.mil
+    );
+    let _ = writeln!(
+        md,
+        "| MPI bias from nominal (range, deflection) | {:+.2}, {:+.2} m | {:+.2}, {:+.2} m | |\n",
+        c.stats.bias_m[0], c.stats.bias_m[1], g.stats.bias_m[0], g.stats.bias_m[1]
+    );
 }
 
 /// Tube-exit statistics of a salvo design beside the rigid launcher (mrad, mrad/s).

@@ -43,7 +43,12 @@ pub struct DesignSpec {
     pub search: SearchSettings,
     #[serde(skip)]
     pub constraints: Constraints,
+    /// The fixed sample set of a Monte Carlo objective (`design.montecarlo.n`; 0 otherwise).
+    pub montecarlo_samples: usize,
 }
+
+/// `design.montecarlo.n` when the section does not give it.
+pub const DEFAULT_MONTECARLO_SAMPLES: usize = 200;
 
 impl DesignSpec {
     /// Read the design section for `scenario`. One round: a deviation measure (default
@@ -51,7 +56,16 @@ impl DesignSpec {
     /// Several rounds: a pattern measure (default "exit_attitude"), no direction robustness (each
     /// ripple draws its own imperfections) and no constraints (the derived quantities they
     /// bound are single-flight ones).
-    pub fn from_section(d: &DesignSection, scenario: &Scenario) -> Result<DesignSpec, StudyError> {
+    ///
+    /// A Monte Carlo statistic (`cep`, `sigma_range`, …) needs the problem's `[dispersion]`
+    /// (`has_dispersion`) and flies the fixed sample set `design.montecarlo.n` (default 200)
+    /// for every design; it takes no direction robustness (the draws turn the imperfections)
+    /// and no single-flight constraints.
+    pub fn from_section(
+        d: &DesignSection,
+        scenario: &Scenario,
+        has_dispersion: bool,
+    ) -> Result<DesignSpec, StudyError> {
         let objective = match &d.objective {
             Some(name) => name
                 .parse::<Dispersion>()
@@ -61,8 +75,41 @@ impl DesignSpec {
         objective
             .check(scenario, "design.objective")
             .map_err(StudyError::Analysis)?;
+        let montecarlo = matches!(objective, Dispersion::MonteCarlo(_));
+        if montecarlo && !has_dispersion {
+            return Err(StudyError::field(
+                "design.objective",
+                format!(
+                    "'{}' is a Monte Carlo statistic, but the problem has no [dispersion] table to draw its samples from",
+                    objective.name()
+                ),
+            ));
+        }
+        if !montecarlo && d.montecarlo_samples.is_some() {
+            return Err(StudyError::field(
+                "design.montecarlo.n",
+                format!(
+                    "applies to a Monte Carlo objective (\"cep\", \"sigma_range\", …), not to '{}'",
+                    objective.name()
+                ),
+            ));
+        }
+        if montecarlo {
+            if let Some(v) = d.robust.as_deref() {
+                return Err(StudyError::field(
+                    "design.robust",
+                    format!("'{v}' does not apply to a Monte Carlo objective: its samples draw the imperfection directions"),
+                ));
+            }
+            if let Some(name) = constraint_names(&d.constraints).first() {
+                return Err(StudyError::field(
+                    &format!("design.constraints.{name}"),
+                    "is a single-flight constraint and is not available with a Monte Carlo objective",
+                ));
+            }
+        }
         let pattern = matches!(objective, Dispersion::Pattern(_));
-        let robust = match (pattern, d.robust.as_deref()) {
+        let robust = match (pattern || montecarlo, d.robust.as_deref()) {
             (true, Some(v)) => {
                 return Err(StudyError::field(
                     "design.robust",
@@ -108,6 +155,11 @@ impl DesignSpec {
                 refine_all_basins: pattern,
             },
             constraints: d.constraints,
+            montecarlo_samples: if montecarlo {
+                d.montecarlo_samples.unwrap_or(DEFAULT_MONTECARLO_SAMPLES)
+            } else {
+                0
+            },
         })
     }
 }

@@ -98,7 +98,7 @@ impl Study {
         let design = problem
             .design
             .as_ref()
-            .map(|d| DesignSpec::from_section(d, &problem.scenario))
+            .map(|d| DesignSpec::from_section(d, &problem.scenario, problem.dispersion.is_some()))
             .transpose()?;
         Ok(Study {
             doc,

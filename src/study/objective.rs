@@ -7,7 +7,7 @@
 //!
 //! It owns a validated problem document and knows nothing of the search.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
@@ -18,6 +18,7 @@ use crate::analysis::direction::{
     has_independent_parts, independent_sampled, independent_shortcut, robust, rotated, Robust,
 };
 use crate::analysis::measure::{Dispersion, Measure, PatternMeasure};
+use crate::analysis::montecarlo::{FixedPatterns, FixedStats, MonteCarlo, Side, Statistic};
 use crate::analysis::pattern::{fire, MotionStats};
 use crate::model::scenario::Scenario;
 use crate::numerics::ErrorKind;
@@ -62,6 +63,9 @@ pub struct DesignDetails {
     /// The fired salvo's statistics (several rounds).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub salvo: Option<SalvoOutcome>,
+    /// The Monte Carlo statistics of the fixed sample set (a Monte Carlo objective).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub montecarlo: Option<FixedStats>,
 }
 
 /// One evaluated design.
@@ -81,6 +85,8 @@ pub struct ScenarioObjective {
     /// on the launcher's frequencies or inertias, so most designs share one). Values are pure
     /// functions of the key, so the cache cannot make results depend on thread timing.
     rigid_cache: Mutex<Vec<(Scenario, RigidValue)>>,
+    /// The rigid side of the fixed Monte Carlo sample set, by rigid scenario (same reasoning).
+    rigid_samples: Mutex<Vec<(Scenario, Arc<Side>)>>,
 }
 
 fn design_error(x: &[f64], kind: ErrorKind, e: impl std::fmt::Display) -> ObjectiveFailure {
@@ -104,9 +110,14 @@ impl ScenarioObjective {
             base,
             directions,
             rigid_cache: Mutex::new(Vec::new()),
+            rigid_samples: Mutex::new(Vec::new()),
         };
-        if let Dispersion::Pattern(m) = obj.spec.objective {
-            obj.check_pattern_bounds(m)?;
+        match obj.spec.objective {
+            Dispersion::Pattern(m) => obj.check_pattern_bounds(&format!("salvo's {}", m.name()))?,
+            Dispersion::MonteCarlo(m) => {
+                obj.check_pattern_bounds(&format!("Monte Carlo {}", m.name()))?
+            }
+            Dispersion::Deviation(_) => {}
         }
         Ok(obj)
     }
@@ -115,7 +126,7 @@ impl ScenarioObjective {
     /// land within end.max_time_s, perfect rockets with nothing to compare, …), and each
     /// variable must move the objective: a key can change the scenario without changing what is
     /// measured.
-    fn check_pattern_bounds(&self, measure: PatternMeasure) -> Result<(), StudyError> {
+    fn check_pattern_bounds(&self, measure: &str) -> Result<(), StudyError> {
         let centre: Vec<f64> = self
             .spec
             .variables
@@ -139,9 +150,8 @@ impl ScenarioObjective {
                 return Err(StudyError::field(
                     &format!("design.variable[{i}].key"),
                     format!(
-                        "'{}' does not change the salvo's {} between its bounds",
+                        "'{}' does not change the {measure} between its bounds",
                         v.key,
-                        measure.name()
                     ),
                 ));
             }
@@ -302,6 +312,7 @@ impl ScenarioObjective {
                 deviation: Some(deviation),
                 derived: Some(derived),
                 salvo: None,
+                montecarlo: None,
             },
             failure: None,
             failure_kind: None,
@@ -366,6 +377,90 @@ impl ScenarioObjective {
                     modes_loaded_hz: report.modes_loaded_hz,
                     modes_after_hz: report.modes_after_hz,
                 }),
+                montecarlo: None,
+            },
+            failure: None,
+            failure_kind: None,
+        })
+    }
+}
+
+impl ScenarioObjective {
+    /// The rigid side of the fixed sample set for `mc`'s design: flown once per rigid
+    /// reference. Concurrent designs may both fly a missing side; the first stored wins, and
+    /// both are the same numbers (a pure function of the key).
+    fn rigid_side(&self, mc: &MonteCarlo, n: usize) -> Arc<Side> {
+        let key = mc.rigid_key();
+        let found = self.rigid_samples.lock().ok().and_then(|c| {
+            c.iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, v)| Arc::clone(v))
+        });
+        if let Some(v) = found {
+            return v;
+        }
+        let side = Arc::new(mc.side(n, true));
+        if let Ok(mut c) = self.rigid_samples.lock() {
+            if !c.iter().any(|(k, _)| *k == key) {
+                c.push((key, Arc::clone(&side)));
+            }
+        }
+        side
+    }
+
+    /// The Monte Carlo of a design: its problem document, with the base simulator's rail.
+    pub fn montecarlo_at(&self, x: &[f64]) -> Result<MonteCarlo, StudyError> {
+        Ok(MonteCarlo::reusing(&self.doc_at(x)?, Some(&self.base))?)
+    }
+
+    /// A Monte Carlo design: the statistic over the fixed sample set from this launcher, over
+    /// the same from its rigid reference (common random numbers: the same samples on both,
+    /// and for every design).
+    fn evaluate_montecarlo(
+        &self,
+        xs: Vec<f64>,
+        stat: Statistic,
+    ) -> Result<Evaluation, ObjectiveFailure> {
+        let mc = self
+            .montecarlo_at(&xs)
+            .map_err(|e| design_error(&xs, e.kind(), e))?;
+        let n = self.spec.montecarlo_samples;
+        let compliant = mc.side(n, false);
+        let rigid = self.rigid_side(&mc, n);
+        let pairs = FixedPatterns::pair(&compliant, &rigid);
+        let allowed = mc.spec().max_failure_fraction * n as f64;
+        if pairs.failed.len() as f64 > allowed || pairs.compliant.len() < 2 {
+            let (i, side, why) = pairs.failed.first().cloned().unwrap_or_default();
+            return Err(design_error(
+                &xs,
+                ErrorKind::Numerical,
+                format!(
+                    "{} of the {n} Monte Carlo samples failed, more than dispersion.max_failure_fraction = {} (first: sample {i} on the {side} launcher: {why})",
+                    pairs.failed.len(),
+                    mc.spec().max_failure_fraction
+                ),
+            ));
+        }
+        let stats = FixedStats::of(&mc, &pairs);
+        let (measure, rigid_measure) = stats.values(stat);
+        let ratio = measure / rigid_measure;
+        if !ratio.is_finite() {
+            return Err(design_error(&xs, ErrorKind::Input, format!(
+                "the objective is not finite (rigid-launcher {} = {rigid_measure}: the drawn rockets do not scatter)",
+                stat.name()
+            )));
+        }
+        Ok(Evaluated {
+            x: xs,
+            value: ratio,
+            constraints: Vec::new(),
+            details: DesignDetails {
+                measure,
+                rigid_measure,
+                deviation: None,
+                derived: None,
+                salvo: None,
+                montecarlo: Some(stats),
             },
             failure: None,
             failure_kind: None,
@@ -396,6 +491,7 @@ impl DesignObjective for ScenarioObjective {
         match self.spec.objective {
             Dispersion::Deviation(m) => self.evaluate_deviation(xs, m),
             Dispersion::Pattern(m) => self.evaluate_pattern(xs, m),
+            Dispersion::MonteCarlo(m) => self.evaluate_montecarlo(xs, m),
         }
     }
 }
@@ -413,10 +509,11 @@ fn check_variables(doc: &ProblemDoc, spec: &DesignSpec) -> Result<(), StudyError
             || k.ends_with(".seed")
             || k == "salvo.ripples"
             || k == "analysis.directions"
+            || k.starts_with("dispersion.")
         {
             return Err(StudyError::field(
                 &format!("design.variable[{i}].key"),
-                format!("'{k}' is a numerical setting, seed or sample size, not a design variable"),
+                format!("'{k}' is a numerical setting, seed, sample size or tolerance, not a design variable"),
             ));
         }
         let mut scenarios = Vec::new();

@@ -11,6 +11,7 @@ use super::objective::{DesignDetails, ScenarioObjective};
 use super::{Study, StudyError};
 use crate::analysis::ideal::{ideal_launch, IdealLaunch};
 use crate::analysis::measure::Dispersion;
+use crate::analysis::montecarlo::{Bootstrap, MonteCarloResult, SampleRecord};
 use crate::optimize::slices::{slices, Slice};
 use crate::optimize::solve::{solve as search, SolveResult};
 use crate::optimize::SolveObserver;
@@ -28,6 +29,12 @@ pub struct SolveReport {
     pub ideal_launch_error: Option<String>,
     /// The objective along each variable through the optimum (not after an interrupt).
     pub slices: Vec<Slice>,
+    /// A Monte Carlo objective: the fixed sample set flown again at the optimum with every
+    /// record kept, its statistics with bootstrap intervals for the optimum and its rigid
+    /// reference (not after an interrupt).
+    pub montecarlo: Option<MonteCarloResult>,
+    #[serde(skip)]
+    pub montecarlo_records: Vec<SampleRecord>,
 }
 
 /// The design objective of a study.
@@ -78,6 +85,23 @@ pub fn solve(
             Err(e) => ideal_error = Some(e.to_string()),
         }
     }
+    let (mut montecarlo, mut montecarlo_records) = (None, Vec::new());
+    if !result.interrupted && matches!(spec.objective, Dispersion::MonteCarlo(_)) {
+        let mc = objective.montecarlo_at(&result.best.x)?;
+        let n = spec.montecarlo_samples;
+        let records = mc.run(0..n, stop, &|| {});
+        let bootstrap = Bootstrap {
+            seed: mc.spec().seed,
+            ..Bootstrap::default()
+        };
+        let interrupted = records.len() < n;
+        montecarlo = Some(MonteCarloResult::of(
+            mc.identity(n, bootstrap),
+            &records,
+            interrupted,
+        ));
+        montecarlo_records = records;
+    }
     let slices = if result.interrupted || !with_slices {
         Vec::new()
     } else {
@@ -88,5 +112,7 @@ pub fn solve(
         ideal_launch: ideal,
         ideal_launch_error: ideal_error,
         slices,
+        montecarlo,
+        montecarlo_records,
     })
 }

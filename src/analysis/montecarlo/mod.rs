@@ -14,6 +14,7 @@
 
 pub mod bootstrap;
 pub mod draw;
+pub mod fixed;
 pub mod run;
 pub mod shard;
 pub mod stats;
@@ -24,6 +25,7 @@ use crate::model::dispersion::DispersionSpec;
 
 pub use bootstrap::{Bootstrap, Interval};
 pub use draw::SampleDraw;
+pub use fixed::{FixedPatterns, FixedStats, Side};
 pub use run::{MonteCarlo, Nominal, Outcome, RoundOutcome, SampleRecord};
 pub use stats::{PatternStats, Statistic, RAD_PER_MIL};
 

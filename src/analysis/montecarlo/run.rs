@@ -114,6 +114,15 @@ fn mean(p: &[[f64; 2]]) -> [f64; 2] {
 impl MonteCarlo {
     /// Validate the problem, resolve its rail and fly the nominal rounds.
     pub fn new(doc: &ProblemDoc) -> Result<MonteCarlo, AnalysisError> {
+        MonteCarlo::reusing(doc, None)
+    }
+
+    /// [`MonteCarlo::new`], reusing `base`'s rail and impingement table when the problem has
+    /// the same nominal rocket on the same rigid launcher (the designs of one solve).
+    pub fn reusing(
+        doc: &ProblemDoc,
+        base: Option<&Simulator>,
+    ) -> Result<MonteCarlo, AnalysisError> {
         let problem = doc.validate()?;
         let spec = problem.dispersion.clone().ok_or_else(|| {
             AnalysisError::setting(
@@ -127,7 +136,10 @@ impl MonteCarlo {
                 "\"tube_exit\" has no end point to scatter: Monte Carlo needs end.condition = \"impact\", \"range\" or \"time\"",
             ));
         }
-        let sim = Simulator::new(problem.scenario.clone())?;
+        let sim = match base {
+            Some(b) => b.variant(problem.scenario.clone())?,
+            None => Simulator::new(problem.scenario.clone())?,
+        };
         let rounds = problem.scenario.rounds_per_ripple();
         let azimuth_rad = problem.scenario.launch.azimuth_rad;
         let nominal_c = sim.nominal().ripple(0, false)?;
@@ -273,6 +285,32 @@ impl MonteCarlo {
             draw,
             outcome: Outcome::Flown { rounds },
         }
+    }
+
+    /// The end points (range, deflection) of sample `index`'s rounds from one launcher only —
+    /// what an objective over a fixed sample set needs (the rigid side can be cached when
+    /// designs share a rigid reference).
+    pub fn end_points_on(&self, index: usize, rigid: bool) -> Result<Vec<[f64; 2]>, String> {
+        let draw = self.draw(index);
+        let sim = self.simulator(&draw).map_err(|e| e.to_string())?;
+        let sim = if rigid { sim.rigid() } else { sim };
+        let ripple = sim.ripple(index, false).map_err(|e| e.to_string())?;
+        Ok(points(&ripple, self.azimuth_rad))
+    }
+
+    /// [`MonteCarlo::end_points_on`] for samples 0 … n − 1, in parallel, in order.
+    pub fn side(&self, n: usize, rigid: bool) -> Vec<Result<Vec<[f64; 2]>, String>> {
+        (0..n)
+            .into_par_iter()
+            .map(|i| self.end_points_on(i, rigid))
+            .collect()
+    }
+
+    /// The rigid reference's scenario with its rail resolved: two designs whose keys are equal
+    /// fly identical rigid samples (the rigid launcher does not depend on the frequencies,
+    /// damping or inertias of the joints it locks).
+    pub fn rigid_key(&self) -> Scenario {
+        self.sim.scenario().rigid()
     }
 
     /// Fly sample `index`.

@@ -67,6 +67,16 @@ pub struct RawDesign {
     pub variables: Vec<RawVariable>,
     #[serde(default)]
     pub constraints: RawConstraints,
+    /// `[design.montecarlo]`: the fixed sample set of a Monte Carlo objective.
+    #[serde(default)]
+    pub montecarlo: Option<RawDesignMonteCarlo>,
+}
+
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub struct RawDesignMonteCarlo {
+    /// Samples 0 … n − 1 of `[dispersion]`, flown for every design.
+    pub n: u64,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -138,6 +148,8 @@ pub struct DesignSection {
     pub max_basins: usize,
     pub variables: Vec<DesignVariable>,
     pub constraints: RawConstraints,
+    /// `design.montecarlo.n`, when given.
+    pub montecarlo_samples: Option<usize>,
 }
 
 pub(crate) fn analysis(an: &RawAnalysis) -> R<AnalysisSection> {
@@ -243,5 +255,9 @@ pub(crate) fn design(r: &RawDesign) -> R<DesignSection> {
         max_basins: range("design.max_basins", r.max_basins, 1, 64)?,
         variables,
         constraints,
+        montecarlo_samples: r
+            .montecarlo
+            .map(|m| range("design.montecarlo.n", m.n, 20, 100_000))
+            .transpose()?,
     })
 }
