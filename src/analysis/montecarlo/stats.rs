@@ -127,13 +127,30 @@ pub fn ellipse(cov: &Matrix2<f64>) -> Ellipse {
     }
 }
 
-/// Median radial distance of `points` from `centre`.
+/// The q-quantile of the radial distances of `points` from `centre` (q = 0.5: the median).
+/// The order statistics are found among the squared distances (√ is monotonic, so they are the
+/// same points) and only the two that the quantile interpolates are square-rooted.
 pub fn median_radius(points: &[[f64; 2]], centre: [f64; 2], q: f64) -> f64 {
-    let mut r: Vec<f64> = points
+    let mut r2: Vec<f64> = points
         .iter()
-        .map(|p| (p[0] - centre[0]).hypot(p[1] - centre[1]))
+        .map(|p| {
+            let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+            dx * dx + dy * dy
+        })
         .collect();
-    quantile(&mut r, q)
+    let n = r2.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let h = (n - 1) as f64 * q;
+    let lo = h.floor() as usize;
+    let (_, a, rest) = r2.select_nth_unstable_by(lo, f64::total_cmp);
+    let a = a.sqrt();
+    if lo + 1 >= n || h == lo as f64 {
+        return a;
+    }
+    let b = rest.iter().copied().fold(f64::INFINITY, f64::min).sqrt();
+    a + (h - lo as f64) * (b - a)
 }
 
 impl PatternStats {
