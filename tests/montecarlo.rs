@@ -289,7 +289,7 @@ fn statistics_match_closed_forms_within_their_intervals() {
     assert!(inside(&iv.a[0], 11.774), "CEP {:?}", iv.a[0]);
     assert!(inside(&iv.a[2], 10.0) && inside(&iv.a[3], 10.0));
     // PE = 0.6745 σ: inside the σ interval scaled by the same factor.
-    let s = PatternStats::of(&pts, [2000.0, 30.0]);
+    let s = PatternStats::of(&pts, [2000.0, 30.0], [2000.0, 30.0]);
     assert!(iv.a[2].low * 0.6745 <= 6.745 && 6.745 <= iv.a[2].high * 0.6745);
     approx::assert_relative_eq!(s.pe_range_m, 0.6745 * s.sigma_range_m, max_relative = 1e-4);
     // A known covariance: axes 30 m and 10 m, major axis 20° from the range axis.
@@ -302,7 +302,7 @@ fn statistics_match_closed_forms_within_their_intervals() {
             [ca * u - sa * v, sa * u + ca * v]
         })
         .collect();
-    let s = PatternStats::of(&pts, [0.0, 0.0]);
+    let s = PatternStats::of(&pts, [0.0, 0.0], [0.0, 0.0]);
     let iv = b.pair(&pts, [0.0, 0.0], &pts, [0.0, 0.0]);
     assert!(
         inside(&iv.a[4], std::f64::consts::PI * 300.0),

@@ -272,3 +272,55 @@ fn a_variable_with_no_effect_is_rejected() {
         "{err}"
     );
 }
+
+/// `design.basis`: with the guidance length as a variable the rocket-only deviation moves with
+/// the design, so each design's own rigid launcher is a moving yardstick. Over a grid of
+/// guidance lengths the default basis (one fixed rigid reference: the problem as written)
+/// picks the design with the smallest absolute deviation; the per-design ratio
+/// (`"own_rigid"`) picks another one whose absolute deviation is larger.
+#[test]
+fn the_fixed_reference_basis_minimises_the_absolute_deviation() {
+    use launchopt::optimize::DesignObjective;
+    let text = format!(
+        "base = {:?}\n[design]\nobjective = \"angular\"\n[[design.variable]]\nkey = \"rail.guidance_length_m\"\nmin = 0.9\nmax = 2.85\n",
+        std::fs::canonicalize("problems/cochran1980_nontipoff_loaded.toml")
+            .unwrap()
+            .display()
+            .to_string()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("guidance.toml");
+    std::fs::write(&path, text).unwrap();
+    let fixed = objective_of(ProblemDoc::load(&path).unwrap()).unwrap();
+    let mut d = ProblemDoc::load(&path).unwrap();
+    d.set_toml("design.basis", toml::Value::String("own_rigid".into()))
+        .unwrap();
+    let own = objective_of(d).unwrap();
+    let grid: Vec<f64> = (0..=13).map(|k| 0.9 + 0.15 * k as f64).collect();
+    let best = |o: &dyn Fn(f64) -> (f64, f64)| {
+        grid.iter()
+            .map(|&g| (g, o(g)))
+            .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
+            .unwrap()
+    };
+    let eval = |obj: &launchopt::study::objective::ScenarioObjective, g: f64| {
+        let e = obj.evaluate(&[g]).unwrap();
+        (e.value, e.details.measure)
+    };
+    let (g_fixed, (ratio_fixed, abs_fixed)) = best(&|g| eval(&fixed, g));
+    let (g_own, (ratio_own, abs_own)) = best(&|g| eval(&own, g));
+    eprintln!("fixed reference: {g_fixed} m, ratio {ratio_fixed}, |d| {abs_fixed}");
+    eprintln!("own rigid:       {g_own} m, ratio {ratio_own}, |d| {abs_own}");
+    // The fixed basis is the absolute measure over one constant.
+    let r = fixed.reference().measure;
+    assert!((ratio_fixed - abs_fixed / r).abs() < 1e-15);
+    for &g in &grid {
+        let (v, m) = eval(&fixed, g);
+        assert!(v >= ratio_fixed && m >= abs_fixed, "{g}");
+    }
+    assert_ne!(
+        g_fixed, g_own,
+        "the bases agree here: the test needs a case where they differ"
+    );
+    assert!(abs_fixed < abs_own, "{abs_fixed} vs {abs_own}");
+}

@@ -196,15 +196,26 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
                 "--target-ci cannot be split into shards (how many samples it needs is known only as it runs); give --n",
             ));
         }
+        let path = a
+            .out
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from(format!("montecarlo-shard-{k}-of-{shards}.json")));
+        // Fail before flying, not after: the shard file's directory must exist.
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            if !parent.is_dir() {
+                return Err(Failure::input(format!(
+                    "--out {}: the directory {} does not exist (create it first: mkdir -p {})",
+                    path.display(),
+                    parent.display(),
+                    parent.display()
+                )));
+            }
+        }
         let range = block(n, k, shards);
         let bar = progress_bar(range.len());
         let records = mc.run(range, &stop, &|| bar.inc(1));
         bar.finish_and_clear();
         let shard = ShardFile::new(identity, k, shards, records);
-        let path = a
-            .out
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from(format!("montecarlo-shard-{k}-of-{shards}.json")));
         let json = serde_json::to_vec(&shard)
             .map_err(|e| Failure::runtime(format!("cannot serialise the shard: {e}")))?;
         crate::report::atomic::write(&path, &json)

@@ -24,7 +24,9 @@ pub use error::ProblemError;
 use schema::RawProblem;
 use tables::dispersion::{key_distribution, key_tolerance, RawKey};
 use tables::launcher::RawLauncher;
-pub use tables::sections::{AnalysisSection, DesignSection, DesignVariable, RawConstraints};
+pub use tables::sections::{
+    AnalysisSection, DesignBasis, DesignSection, DesignVariable, RawConstraints,
+};
 
 /// A parsed, not yet validated problem document.
 #[derive(Clone, Debug)]

@@ -222,9 +222,26 @@ fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
     row(md, "rounds", cs.n.to_string(), rs.n.to_string());
     row(
         md,
-        "nominal (aim) point: range, deflection, m",
+        "nominal point (perfect rockets): range, deflection, m",
         format!("{:.1}, {:.2}", cs.nominal_m[0], cs.nominal_m[1]),
         format!("{:.1}, {:.2}", rs.nominal_m[0], rs.nominal_m[1]),
+    );
+    let (jr, jd) = (
+        cs.nominal_m[0] - rs.nominal_m[0],
+        cs.nominal_m[1] - rs.nominal_m[1],
+    );
+    let range = rs.nominal_m[0]
+        .hypot(rs.nominal_m[1])
+        .max(f64::MIN_POSITIVE);
+    row(
+        md,
+        "launcher mean jump (nominal − rigid nominal): range, deflection",
+        format!(
+            "{jr:+.2} m, {jd:+.2} m ({:+.3}, {:+.3} mrad)",
+            1e3 * jr / range,
+            1e3 * jd / range
+        ),
+        "0 (the aim point)".to_string(),
     );
     row(
         md,
@@ -291,7 +308,7 @@ fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
     );
     row(
         md,
-        "CEP about the aim point",
+        "CEP about the aim point (the rigid nominal: includes the mean jump)",
         mp(cs.cep_aim_m, &c.cep_aim),
         mp(rs.cep_aim_m, &r.cep_aim),
     );

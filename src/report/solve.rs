@@ -230,9 +230,13 @@ pub fn write_all(
     // as it was. Figures of an earlier run that this run does not produce are removed so the
     // directory never mixes two runs.
     std::fs::create_dir_all(dir).map_err(|e| ReportError::io(dir, e))?;
+    let sub = dir.join("montecarlo");
     if report.montecarlo.is_some() {
-        let sub = dir.join("montecarlo");
         std::fs::create_dir_all(&sub).map_err(|e| ReportError::io(&sub, e))?;
+    } else if sub.join("montecarlo.json").is_file() {
+        // An earlier Monte Carlo solve's output set: this run has none, so the directory
+        // must not mix the two.
+        let _ = std::fs::remove_dir_all(&sub);
     }
     if let Ok(entries) = std::fs::read_dir(dir) {
         for entry in entries.flatten() {

@@ -8,8 +8,8 @@ use crate::analysis::direction::Robust;
 use crate::analysis::measure::Dispersion;
 use crate::model::scenario::Scenario;
 use crate::optimize::{SearchSettings, Variable};
-use crate::problem::DesignSection;
 use crate::problem::RawConstraints;
+use crate::problem::{DesignBasis, DesignSection};
 
 /// Constraints g(x) ≤ 0 on quantities derived from the flights of a design.
 pub type Constraints = RawConstraints;
@@ -37,6 +37,8 @@ pub fn constraint_names(c: &Constraints) -> Vec<&'static str> {
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DesignSpec {
+    /// What the measure is divided by: one fixed rigid reference, or each design's own.
+    pub basis: DesignBasis,
     pub variables: Vec<Variable>,
     pub objective: Dispersion,
     pub robust: Robust,
@@ -133,6 +135,7 @@ impl DesignSpec {
             }
         }
         Ok(DesignSpec {
+            basis: d.basis,
             variables: d
                 .variables
                 .iter()

@@ -23,7 +23,7 @@ use crate::analysis::pattern::{fire, MotionStats};
 use crate::model::scenario::Scenario;
 use crate::numerics::ErrorKind;
 use crate::optimize::{DesignObjective, Evaluated, ObjectiveFailure, Variable};
-use crate::problem::ProblemDoc;
+use crate::problem::{DesignBasis, ProblemDoc};
 use crate::sim::{SimError, Simulator, Summary};
 
 /// Derived quantities of one design: the worst case over the flights its objective flies
@@ -87,6 +87,27 @@ pub struct ScenarioObjective {
     rigid_cache: Mutex<Vec<(Scenario, RigidValue)>>,
     /// The rigid side of the fixed Monte Carlo sample set, by rigid scenario (same reasoning).
     rigid_samples: Mutex<Vec<(Scenario, Arc<Side>)>>,
+    /// The rigid launcher of the problem as written, flown once: the fixed reference of
+    /// `design.basis = "rigid_reference"`.
+    reference: Reference,
+}
+
+/// The rigid reference's measure (and what a report shows of it).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Reference {
+    /// The objective's measure on the rigid launcher of the problem as written.
+    pub measure: f64,
+    /// Its deviation at the file's imperfection direction (one round).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deviation: Option<Deviation>,
+    /// Its tube-exit statistics (a salvo).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub salvo: Option<MotionStats>,
+    /// Its side of the fixed Monte Carlo sample set, and its nominal point.
+    #[serde(skip)]
+    pub montecarlo_side: Option<Arc<Side>>,
+    #[serde(skip)]
+    pub montecarlo_nominal_m: [f64; 2],
 }
 
 fn design_error(x: &[f64], kind: ErrorKind, e: impl std::fmt::Display) -> ObjectiveFailure {
@@ -104,14 +125,16 @@ impl ScenarioObjective {
     ) -> Result<ScenarioObjective, StudyError> {
         check_variables(&doc, &spec)?;
         let base = Simulator::new(scenario)?;
-        let obj = ScenarioObjective {
+        let mut obj = ScenarioObjective {
             doc,
             spec,
             base,
             directions,
             rigid_cache: Mutex::new(Vec::new()),
             rigid_samples: Mutex::new(Vec::new()),
+            reference: Reference::default(),
         };
+        obj.reference = obj.fly_reference()?;
         match obj.spec.objective {
             Dispersion::Pattern(m) => obj.check_pattern_bounds(&format!("salvo's {}", m.name()))?,
             Dispersion::MonteCarlo(m) => {
@@ -139,10 +162,23 @@ impl ScenarioObjective {
                 let mut x = centre.clone();
                 x[i] = b;
                 let e = self.evaluate(&x).map_err(|e| {
-                    StudyError::field(
-                        &format!("design.variable[{i}].{which}"),
-                        format!("{} = {b} cannot be evaluated: {e}", v.key),
-                    )
+                    let message = format!(
+                        "design.variable[{i}].{which}: {} = {b} cannot be evaluated: {}",
+                        v.key, e.message
+                    );
+                    match e.kind {
+                        // A numerical failure (integration, too many failed Monte Carlo
+                        // samples) is not the input's fault: exit 1, not 2.
+                        ErrorKind::Numerical => {
+                            StudyError::Optimize(crate::optimize::OptimizeError::Objective(
+                                ObjectiveFailure::new(ErrorKind::Numerical, message),
+                            ))
+                        }
+                        _ => StudyError::field(
+                            &format!("design.variable[{i}].{which}"),
+                            format!("{} = {b} cannot be evaluated: {}", v.key, e.message),
+                        ),
+                    }
                 })?;
                 values.push(e.details.measure);
             }
@@ -161,6 +197,78 @@ impl ScenarioObjective {
 
     pub fn spec(&self) -> &DesignSpec {
         &self.spec
+    }
+
+    /// The rigid reference: the rigid launcher of the problem as written.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// Fly the rigid reference once (the objective's measure on the problem as written with
+    /// every launcher joint locked).
+    fn fly_reference(&self) -> Result<Reference, StudyError> {
+        let reference_error = |e: &dyn std::fmt::Display| {
+            StudyError::field(
+                "design.objective",
+                format!(
+                    "the rigid reference (the problem as written, launcher locked) cannot be evaluated: {e}"
+                ),
+            )
+        };
+        let r = match self.spec.objective {
+            Dispersion::Deviation(m) => {
+                let (v, d, _) = self
+                    .measure_of(&self.base.rigid(), m)
+                    .map_err(|e| reference_error(&e))?;
+                Reference {
+                    measure: v,
+                    deviation: Some(d),
+                    ..Reference::default()
+                }
+            }
+            Dispersion::Pattern(m) => {
+                let mut key = self.base.scenario().rigid();
+                key.rounds.interval_s = 1.0;
+                let sim = self.base.variant(key).map_err(|e| reference_error(&e))?;
+                let r = fire("", &sim).map_err(|e| reference_error(&e))?;
+                Reference {
+                    measure: m.value(&r.stats).ok_or_else(|| {
+                        reference_error(&"no impact statistics (a rocket did not reach the ground within end.max_time_s)")
+                    })?,
+                    salvo: Some(r.stats.measured),
+                    ..Reference::default()
+                }
+            }
+            Dispersion::MonteCarlo(stat) => {
+                let mc = MonteCarlo::reusing(&self.doc, Some(&self.base))
+                    .map_err(|e| reference_error(&e))?;
+                let side = mc.side(self.spec.montecarlo_samples, true);
+                let flown: Vec<[f64; 2]> = side
+                    .iter()
+                    .filter_map(|s| s.as_ref().ok())
+                    .flatten()
+                    .copied()
+                    .collect();
+                Reference {
+                    measure: stat.of(&flown, mc.nominal().rigid_m),
+                    montecarlo_side: Some(Arc::new(side)),
+                    montecarlo_nominal_m: mc.nominal().rigid_m,
+                    ..Reference::default()
+                }
+            }
+        };
+        if !(r.measure.is_finite() && r.measure > 0.0) {
+            return Err(StudyError::field(
+                "design.objective",
+                format!(
+                    "'{}' is {} on the rigid reference (the problem as written, launcher locked): there is nothing to compare a design with{}",
+                    self.spec.objective.name(),
+                    r.measure,
+                    suggestion(self.spec.objective)
+                ),
+            ));
+        }
+        Ok(r)
     }
 
     pub fn doc(&self) -> &ProblemDoc {
@@ -252,13 +360,18 @@ impl ScenarioObjective {
         let fail = |e: SimError| design_error(&xs, e.kind(), e);
         let (measure, deviation, flights) = self.measure_of(&sim, m).map_err(fail)?;
         let worst = |f: &dyn Fn(&Summary) -> f64| flights.iter().map(f).fold(0.0, f64::max);
-        let key = sim.scenario().rigid();
-        let rigid_measure = match self.cached(&key) {
-            Some((v, _)) => v,
-            None => {
-                let v = self.measure_of(&sim.rigid(), m).map_err(fail)?.0;
-                self.remember(key, (v, None));
-                v
+        let rigid_measure = match self.spec.basis {
+            DesignBasis::RigidReference => self.reference.measure,
+            DesignBasis::OwnRigid => {
+                let key = sim.scenario().rigid();
+                match self.cached(&key) {
+                    Some((v, _)) => v,
+                    None => {
+                        let v = self.measure_of(&sim.rigid(), m).map_err(fail)?.0;
+                        self.remember(key, (v, None));
+                        v
+                    }
+                }
             }
         };
         let stiffness = sim
@@ -342,9 +455,16 @@ impl ScenarioObjective {
         let value = measure.value(&report.stats).ok_or_else(no_impact)?;
         let mut key = sim.scenario().rigid();
         key.rounds.interval_s = 1.0;
-        let (rigid_measure, rigid_stats) = match self.cached(&key) {
-            Some((v, Some(stats))) => (v, stats),
-            _ => {
+        let reference = match (self.spec.basis, &self.reference.salvo) {
+            (DesignBasis::RigidReference, Some(stats)) => Some((self.reference.measure, *stats)),
+            _ => None,
+        };
+        let (rigid_measure, rigid_stats) = match reference.or_else(|| match self.cached(&key) {
+            Some((v, Some(stats))) => Some((v, stats)),
+            _ => None,
+        }) {
+            Some(v) => v,
+            None => {
                 let r = fire("", &sim.variant(key.clone()).map_err(fail)?).map_err(fail)?;
                 let v = (
                     measure.value(&r.stats).ok_or_else(no_impact)?,
@@ -426,7 +546,12 @@ impl ScenarioObjective {
             .map_err(|e| design_error(&xs, e.kind(), e))?;
         let n = self.spec.montecarlo_samples;
         let compliant = mc.side(n, false);
-        let rigid = self.rigid_side(&mc, n);
+        let (rigid, rigid_nominal) = match (self.spec.basis, &self.reference.montecarlo_side) {
+            (DesignBasis::RigidReference, Some(side)) => {
+                (Arc::clone(side), self.reference.montecarlo_nominal_m)
+            }
+            _ => (self.rigid_side(&mc, n), mc.nominal().rigid_m),
+        };
         let pairs = FixedPatterns::pair(&compliant, &rigid);
         let allowed = mc.spec().max_failure_fraction * n as f64;
         if pairs.failed.len() as f64 > allowed || pairs.compliant.len() < 2 {
@@ -441,7 +566,7 @@ impl ScenarioObjective {
                 ),
             ));
         }
-        let stats = FixedStats::of(&mc, &pairs);
+        let stats = FixedStats::of(&mc, &pairs, rigid_nominal);
         let (measure, rigid_measure) = stats.values(stat);
         let ratio = measure / rigid_measure;
         if !ratio.is_finite() {
@@ -540,4 +665,25 @@ fn check_variables(doc: &ProblemDoc, spec: &DesignSpec) -> Result<(), StudyError
         }
     }
     Ok(())
+}
+
+/// The measures that may apply when `objective` has nothing to compare with.
+fn suggestion(objective: Dispersion) -> String {
+    match objective {
+        Dispersion::Deviation(Measure::PsiW) => {
+            " (the imperfection moves the rocket in the pitch plane only? try \"gamma\" or the combined \"angular\")".into()
+        }
+        Dispersion::Deviation(Measure::Gamma) => {
+            " (the imperfection moves the rocket in the yaw plane only? try \"psi_w\" or the combined \"angular\")".into()
+        }
+        Dispersion::Deviation(Measure::Y) => " (try \"z\" or \"lateral\")".into(),
+        Dispersion::Deviation(Measure::Z) => " (try \"y\" or \"lateral\")".into(),
+        Dispersion::Deviation(_) => {
+            " (a rocket with no imperfection has nothing to correct: give [imperfections])".into()
+        }
+        Dispersion::Pattern(_) => {
+            " (perfect rockets on a rigid launcher: give [salvo.imperfections])".into()
+        }
+        Dispersion::MonteCarlo(_) => " (give [dispersion] tolerances that scatter the rockets)".into(),
+    }
 }

@@ -59,13 +59,14 @@ pub struct FixedStats {
 }
 
 impl FixedStats {
-    pub fn of(mc: &MonteCarlo, p: &FixedPatterns) -> FixedStats {
-        let nominal = mc.nominal();
+    /// The statistics of `p`: each side's bias about its own nominal point, both CEPs about the
+    /// aim `rigid_nominal` (the design's own rigid nominal, or the fixed reference's).
+    pub fn of(mc: &MonteCarlo, p: &FixedPatterns, rigid_nominal: [f64; 2]) -> FixedStats {
         FixedStats {
             samples: p.samples,
             samples_failed: p.failed.len(),
-            compliant: PatternStats::of(&p.compliant, nominal.compliant_m),
-            rigid: PatternStats::of(&p.rigid, nominal.rigid_m),
+            compliant: PatternStats::of(&p.compliant, mc.nominal().compliant_m, rigid_nominal),
+            rigid: PatternStats::of(&p.rigid, rigid_nominal, rigid_nominal),
         }
     }
 

@@ -164,10 +164,11 @@ pub fn end_points(records: &[SampleRecord]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
 fn pattern(
     pts: &[[f64; 2]],
     nominal: [f64; 2],
+    aim: [f64; 2],
     range_m: f64,
     iv: &[Interval; 5],
 ) -> LauncherPattern {
-    let stats = PatternStats::of(pts, nominal);
+    let stats = PatternStats::of(pts, nominal, aim);
     let a = |m| Angular::of(m, range_m);
     LauncherPattern {
         sigma_range: a(stats.sigma_range_m),
@@ -232,7 +233,10 @@ impl MonteCarloResult {
         let done = records.len();
         let too_many_failures =
             done > 0 && failures.len() as f64 > identity.max_failure_fraction * done as f64;
-        let all = b.pair(&c, nominal.compliant_m, &r, nominal.rigid_m);
+        // Both launchers are laid on the same aim: the rigid reference's nominal point (the
+        // nominal arguments of a bootstrap serve the CEP about the aim only).
+        let aim = nominal.rigid_m;
+        let all = b.pair(&c, aim, &r, aim);
         // The convergence figure: intervals after the first k rounds flown (fewer replicates:
         // a figure, not a result).
         let fig = Bootstrap {
@@ -242,7 +246,7 @@ impl MonteCarloResult {
         let convergence = convergence_counts(c.len())
             .into_iter()
             .map(|k| {
-                let p = fig.pair(&c[..k], nominal.compliant_m, &r[..k], nominal.rigid_m);
+                let p = fig.pair(&c[..k], aim, &r[..k], aim);
                 ConvergencePoint {
                     n: k,
                     cep_m: p.a[0],
@@ -258,8 +262,8 @@ impl MonteCarloResult {
             rounds_flown: c.len(),
             interrupted,
             too_many_failures,
-            compliant: pattern(&c, nominal.compliant_m, nominal.range_m, &all.a),
-            rigid: pattern(&r, nominal.rigid_m, nominal.range_m, &all.b),
+            compliant: pattern(&c, nominal.compliant_m, aim, nominal.range_m, &all.a),
+            rigid: pattern(&r, nominal.rigid_m, aim, nominal.range_m, &all.b),
             ratio: Ratios {
                 cep: all.ratio[0],
                 cep_aim: all.ratio[1],

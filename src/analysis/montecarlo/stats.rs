@@ -50,7 +50,7 @@ pub struct PatternStats {
     pub pe_deflection_m: f64,
     /// Median radial miss about the MPI.
     pub cep_m: f64,
-    /// Median radial miss about the nominal point.
+    /// Median radial miss about the aim point (the rigid reference's nominal point).
     pub cep_aim_m: f64,
     /// Radius about the MPI holding 90 % of the points.
     pub r90_m: f64,
@@ -154,8 +154,10 @@ pub fn median_radius(points: &[[f64; 2]], centre: [f64; 2], q: f64) -> f64 {
 }
 
 impl PatternStats {
-    /// The statistics of `points` about `nominal`.
-    pub fn of(points: &[[f64; 2]], nominal: [f64; 2]) -> PatternStats {
+    /// The statistics of `points`: the bias about `nominal` (this launcher's perfect-rocket
+    /// point), the CEP about the aim `aim` (the rigid reference's nominal point — the
+    /// firing-table point both launchers are laid on — so a launcher's mean jump counts).
+    pub fn of(points: &[[f64; 2]], nominal: [f64; 2], aim: [f64; 2]) -> PatternStats {
         let (mpi, cov) = mean_cov(points);
         let sr = cov[(0, 0)].sqrt();
         let sd = cov[(1, 1)].sqrt();
@@ -175,7 +177,7 @@ impl PatternStats {
             pe_range_m: PE_PER_SIGMA * sr,
             pe_deflection_m: PE_PER_SIGMA * sd,
             cep_m: median_radius(points, mpi, 0.5),
-            cep_aim_m: median_radius(points, nominal, 0.5),
+            cep_aim_m: median_radius(points, aim, 0.5),
             r90_m: median_radius(points, mpi, 0.9),
             ellipse: ellipse(&cov),
         }
@@ -306,7 +308,7 @@ mod tests {
         let pts: Vec<[f64; 2]> = (0..20_000)
             .map(|_| [100.0 + d.sample(&mut rng), -5.0 + d.sample(&mut rng)])
             .collect();
-        let s = PatternStats::of(&pts, [100.0, -5.0]);
+        let s = PatternStats::of(&pts, [100.0, -5.0], [100.0, -5.0]);
         assert_relative_eq!(s.cep_m, 11.774, max_relative = 0.02);
         assert_relative_eq!(s.r90_m, 21.460, max_relative = 0.02);
         assert_relative_eq!(s.pe_range_m, 6.745, max_relative = 0.02);

@@ -3,7 +3,7 @@
 //! the direction robustness are read by the analysis layer (`analysis::measure`,
 //! `analysis::direction::Robust`), which knows them.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::problem::error::{ProblemError, R};
 
@@ -41,10 +41,36 @@ fn sixteen() -> u64 {
     16
 }
 
+/// What a design's dispersion is divided by (docs/design.md §1.3).
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DesignBasis {
+    /// One fixed reference: the rigid launcher of the problem as written, flown once. The
+    /// objective is then the absolute measure (scaled by a constant), and the ratio says how
+    /// the design compares with that one launcher.
+    #[default]
+    RigidReference,
+    /// Each design's own rigid launcher (same guidance length, spin, pivot as the design):
+    /// what the compliance alone does for that design, whatever its absolute dispersion.
+    OwnRigid,
+}
+
+impl DesignBasis {
+    pub fn name(self) -> &'static str {
+        match self {
+            DesignBasis::RigidReference => "rigid_reference",
+            DesignBasis::OwnRigid => "own_rigid",
+        }
+    }
+}
+
 /// `[design]`: what `launchopt solve` may change and what it minimises.
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct RawDesign {
+    /// "rigid_reference" (default) or "own_rigid".
+    #[serde(default)]
+    pub basis: DesignBasis,
     /// A measure name; default "angular" for one round, "exit_attitude" for several.
     #[serde(default)]
     pub objective: Option<String>,
@@ -140,6 +166,7 @@ pub struct DesignVariable {
 /// `[design]`, numbers checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignSection {
+    pub basis: DesignBasis,
     pub objective: Option<String>,
     pub robust: Option<String>,
     pub seed: u64,
@@ -247,6 +274,7 @@ pub(crate) fn design(r: &RawDesign) -> R<DesignSection> {
         max_stiffness_nm_per_rad: positive("max_stiffness_nm_per_rad", c.max_stiffness_nm_per_rad)?,
     };
     Ok(DesignSection {
+        basis: r.basis,
         objective: r.objective.clone(),
         robust: r.robust.clone(),
         seed: r.seed,
