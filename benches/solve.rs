@@ -22,7 +22,7 @@ fn solves(c: &mut Criterion) {
         ),
         (
             "cochran1980_solve_frequency_only",
-            "problems/cochran1980_solve_frequency.toml",
+            "problems/cochran1980_solve_fig16.toml",
         ),
     ] {
         let doc = ProblemDoc::load(Path::new(path)).expect("bundled problem");
@@ -41,7 +41,7 @@ fn solves(c: &mut Criterion) {
             })
         });
     }
-    let freq = ProblemDoc::load(Path::new("problems/cochran1980_solve_frequency.toml"))
+    let freq = ProblemDoc::load(Path::new("problems/cochran1980_solve_fig16.toml"))
         .expect("bundled problem");
     g.bench_function("cochran1980_solve_frequency_with_ideal_launch", |b| {
         b.iter(|| {

@@ -646,7 +646,7 @@ fn solve_on_montecarlo_reports_the_optimum_and_the_rigid_reference() {
 fn bad_montecarlo_objectives_name_the_field() {
     for (problem, sets, field) in [
         (
-            "problems/cochran1980_solve_frequency.toml",
+            "problems/cochran1980_solve_fig16.toml",
             vec!["design.objective=\"cep\""],
             "design.objective",
         ),

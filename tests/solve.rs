@@ -31,7 +31,7 @@ fn run(d: ProblemDoc) -> launchopt::optimize::solve::SolveResult<DesignDetails> 
 #[test]
 fn frequency_only_finds_every_favourable_basin() {
     for path in [
-        "problems/cochran1980_solve_frequency.toml",
+        "problems/cochran1980_solve_fig16.toml",
         "problems/cochran1980_solve_le15hz.toml",
         "problems/cochran1980_solve_tipoff.toml",
     ] {
@@ -127,7 +127,7 @@ fn deterministic_across_thread_counts() {
             .unwrap()
             .args([
                 "solve",
-                "problems/cochran1980_solve_frequency.toml",
+                "problems/cochran1980_solve_fig16.toml",
                 "--threads",
                 threads,
                 "--out",
@@ -155,7 +155,7 @@ fn stop_request_returns_best_so_far() {
         }
     }
     let stop = AtomicBool::new(false);
-    let obj = objective_of(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    let obj = objective_of(doc("problems/cochran1980_solve_fig16.toml")).unwrap();
     let r = launchopt::study::solve::solve(&obj, &StopAfter(&stop, 18), &stop, false)
         .map(|r| r.result)
         .expect("a result despite the stop");
@@ -210,7 +210,7 @@ fn stop_at_any_point_returns_a_result() {
             }
         }
     }
-    let obj = objective_of(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    let obj = objective_of(doc("problems/cochran1980_solve_fig16.toml")).unwrap();
     for n in [17, 20, 22, 24, 25] {
         let stop = AtomicBool::new(false);
         let r = launchopt::study::solve::solve(&obj, &StopAfter(&stop, n), &stop, false)
@@ -248,7 +248,7 @@ fn seed_flag_works() {
 /// A design variable the model ignores is rejected with the field named.
 #[test]
 fn a_variable_with_no_effect_is_rejected() {
-    let mut d = doc("problems/cochran1980_solve_frequency.toml");
+    let mut d = doc("problems/cochran1980_solve_fig16.toml");
     d.set_value(
         "launcher.free_axes",
         toml::Value::Array(vec![toml::Value::String("pitch".into())]),
@@ -323,4 +323,47 @@ fn the_fixed_reference_basis_minimises_the_absolute_deviation() {
         "the bases agree here: the test needs a case where they differ"
     );
     assert!(abs_fixed < abs_own, "{abs_fixed} vs {abs_own}");
+}
+
+/// The README's main job answers in the direction-robust combined measure: its optimum beats
+/// the rigid reference there, inside a favourable band that the output states, and the output
+/// shows both planes beside the rigid reference's (so a trade of one plane into the other is
+/// visible).
+#[test]
+fn the_main_job_beats_the_rigid_reference_in_both_planes() {
+    let out = Command::cargo_bin("launchopt")
+        .unwrap()
+        .args(["solve", "problems/cochran1980_solve_frequency.toml"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("RMS over the imperfection direction"),
+        "{text}"
+    );
+    assert!(text.contains("Δψ_w") && text.contains("Δγ"), "{text}");
+    assert!(text.contains("favourable band (ratio < 1)"), "{text}");
+    let r = run(doc("problems/cochran1980_solve_frequency.toml"));
+    assert!(r.best.value < 0.8, "ratio {}", r.best.value);
+    let f = r.best.x[0];
+    assert!((3.5..4.8).contains(&f), "optimum {f} Hz");
+    // The combined measure at the optimum against the rigid reference, recomputed by a sweep
+    // of the same measure (the robust shortcut): below 1 in both the ratio and the absolute.
+    let d = doc("problems/cochran1980_nontipoff_loaded.toml");
+    let s = sweep(
+        &d,
+        "launcher.frequency_hz",
+        &[f],
+        SweepSettings::deviation(Measure::Angular, Robust::Shortcut, 16),
+        &|| {},
+    )
+    .unwrap();
+    let p = &s.deviation().unwrap().points[0];
+    assert!(
+        (p.ratio - r.best.value).abs() < 1e-9,
+        "{} vs {}",
+        p.ratio,
+        r.best.value
+    );
 }

@@ -58,7 +58,7 @@ pub fn run(
         .unwrap_or_else(|_| ProgressStyle::default_spinner()),
     );
     let progress = Progress { bar };
-    let report = solve(&objective, &progress, &stop, out.is_some())?;
+    let report = solve(&objective, &progress, &stop, true)?;
     progress.bar.finish_and_clear();
     let result = &report.result;
 
@@ -102,19 +102,100 @@ pub fn run(
 fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
     let r = &report.result;
     let spec = obj.spec();
+    let basis = match spec.basis {
+        crate::problem::DesignBasis::RigidReference => {
+            "the rigid reference (the problem as written, launcher locked)"
+        }
+        crate::problem::DesignBasis::OwnRigid => "each design's own rigid launcher",
+    };
     println!(
-        "{name}: minimise the {} ratio to the rigid launcher ({} evaluations)",
+        "{name}: minimise {} ({}{}); ratio to {basis}; {} evaluations",
         spec.objective.name(),
+        if spec.robust == crate::analysis::direction::Robust::None {
+            "at the file's imperfection direction"
+        } else {
+            "RMS over the imperfection direction: "
+        },
+        if spec.robust == crate::analysis::direction::Robust::None {
+            ""
+        } else {
+            spec.robust.name()
+        },
         r.evaluations
     );
     println!("  optimum:");
-    for (v, x) in spec.variables.iter().zip(&r.best.x) {
-        println!("    {:<40} {x:>12.6}   [{}, {}]", v.key, v.min, v.max);
+    for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
+        println!(
+            "    {:<40} {:>12}   [{}, {}]",
+            v.key,
+            sig(*x, 6),
+            v.min,
+            v.max
+        );
+        if let Some(vr) = report.variables.get(i) {
+            if let Some(b) = vr.on_bound {
+                println!("      warning: on the {b} bound of the range searched — a better design may lie beyond it");
+            }
+            match &vr.tolerance_band {
+                Some(t) => println!(
+                    "      within 10 % of the optimum for {} … {}{}",
+                    sig(t.low, 4),
+                    sig(t.high, 4),
+                    bound_note(t.at_min, t.at_max)
+                ),
+                None if report.slices.is_empty() => {}
+                None => {
+                    println!("      within 10 % of the optimum: only at the optimum (a knife-edge)")
+                }
+            }
+            if let Some(f) = &vr.favourable_band {
+                println!(
+                    "      favourable band (ratio < 1) {} … {}{}",
+                    sig(f.low, 4),
+                    sig(f.high, 4),
+                    bound_note(f.at_min, f.at_max)
+                );
+            }
+        }
     }
     println!(
-        "    ratio {:.4}   (measure {:.4e}, rigid {:.4e})",
-        r.best.value, r.best.details.measure, r.best.details.rigid_measure
+        "    {} {:.4e} ({})   rigid reference {:.4e}   ratio {:.4}",
+        spec.objective.name(),
+        r.best.details.measure,
+        unit(spec.objective),
+        r.best.details.rigid_measure,
+        r.best.value
     );
+    if let Some(d) = &r.best.details.deviation {
+        let reference = obj.reference().deviation;
+        println!(
+            "    both planes at the file's imperfection direction (optimum | rigid reference):"
+        );
+        let rd = |f: fn(&crate::analysis::deviation::Deviation) -> f64| {
+            reference
+                .as_ref()
+                .map_or("—".to_string(), |x| format!("{:+.4e}", f(x)))
+        };
+        let rm = |f: fn(&crate::analysis::deviation::Deviation) -> f64| {
+            reference
+                .as_ref()
+                .map_or("—".to_string(), |x| format!("{:+.3}", f(x)))
+        };
+        println!(
+            "      Δψ_w {:+.4e} | {} rad    Δγ {:+.4e} | {} rad",
+            d.d_psi_w_rad,
+            rd(|x| x.d_psi_w_rad),
+            d.d_gamma_rad,
+            rd(|x| x.d_gamma_rad)
+        );
+        println!(
+            "      ΔY {:+.3} | {} m    ΔZ {:+.3} | {} m",
+            d.d_y_m,
+            rm(|x| x.d_y_m),
+            d.d_z_m,
+            rm(|x| x.d_z_m)
+        );
+    }
     if let Some(o) = &r.best.details.salvo {
         println!("  tube exit at the optimum     spread     σ    (rigid launcher spread)");
         for (label, m, g, unit) in [
@@ -191,5 +272,38 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
                 s.key, s.ratio_change_up, s.ratio_change_down
             );
         }
+    }
+}
+
+/// `x` to `n` significant figures (plain for ordinary magnitudes, scientific otherwise).
+fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-3..6).contains(&e) {
+        return format!("{x:.prec$e}", prec = n.saturating_sub(1));
+    }
+    let decimals = (n as i32 - 1 - e).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+fn bound_note(at_min: bool, at_max: bool) -> &'static str {
+    match (at_min, at_max) {
+        (true, true) => " (the whole range searched)",
+        (true, false) => " (from the min bound)",
+        (false, true) => " (to the max bound)",
+        (false, false) => "",
+    }
+}
+
+fn unit(d: crate::analysis::measure::Dispersion) -> &'static str {
+    use crate::analysis::measure::Dispersion;
+    match d {
+        Dispersion::Deviation(m) => m.unit(),
+        Dispersion::Pattern(crate::analysis::measure::PatternMeasure::Impact) => "m",
+        Dispersion::Pattern(crate::analysis::measure::PatternMeasure::ExitRate) => "rad/s",
+        Dispersion::Pattern(_) => "rad",
+        Dispersion::MonteCarlo(s) => s.unit(),
     }
 }

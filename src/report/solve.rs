@@ -16,8 +16,8 @@ use crate::analysis::montecarlo::MonteCarloResult;
 use crate::optimize::slices::Slice;
 use crate::optimize::solve::SolveResult;
 use crate::sim::{Attitude, Round, Simulator};
-use crate::study::objective::{DesignDetails, SalvoOutcome, ScenarioObjective};
-use crate::study::solve::SolveReport;
+use crate::study::objective::{DesignDetails, Reference, SalvoOutcome, ScenarioObjective};
+use crate::study::solve::{SolveReport, VariableReport};
 
 type Objective = ScenarioObjective;
 type Result_ = SolveResult<DesignDetails>;
@@ -32,6 +32,11 @@ struct SolveJson<'a> {
     slices: &'a [Slice],
     #[serde(skip_serializing_if = "Option::is_none")]
     montecarlo: Option<&'a MonteCarloResult>,
+    basis: &'a str,
+    /// The rigid reference the ratio is taken to.
+    reference: &'a Reference,
+    /// Per variable: bound, tolerance band, favourable band.
+    variables: &'a [VariableReport],
 }
 
 pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<String, ReportError> {
@@ -43,6 +48,9 @@ pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<Stri
         ideal_launch: report.ideal_launch.as_ref(),
         slices: &report.slices,
         montecarlo: report.montecarlo.as_ref(),
+        basis: obj.spec().basis.name(),
+        reference: obj.reference(),
+        variables: &report.variables,
     };
     Ok(serde_json::to_string_pretty(&j)?)
 }
@@ -79,26 +87,75 @@ pub fn write_all(
     } else {
         let _ = writeln!(md, "Objective: `{}` ratio to the rigid launcher (robust over the imperfection direction: {}); {} evaluations (seed {}).\n", spec.objective.name(), spec.robust.name(), r.evaluations, spec.search.seed);
     }
+    let basis = match spec.basis {
+        crate::problem::DesignBasis::RigidReference => {
+            "the rigid reference: the rigid launcher of the problem as written, flown once"
+        }
+        crate::problem::DesignBasis::OwnRigid => "each design's own rigid launcher",
+    };
     let _ = writeln!(
         md,
-        "## Optimum\n\n| variable | value | bounds |\n|---|---|---|"
+        "Ratios are to {basis} (`design.basis = \"{}\"`).\n",
+        spec.basis.name()
     );
-    for (v, x) in spec.variables.iter().zip(&r.best.x) {
-        let _ = writeln!(md, "| `{}` | {} | [{}, {}] |", v.key, x, v.min, v.max);
-    }
-    let _ = write!(
+    let _ = writeln!(
         md,
-        "\nRatio {:.4} (measure {:.4e} vs rigid {:.4e})",
-        r.best.value, r.best.details.measure, r.best.details.rigid_measure
+        "## Optimum\n\n| variable | value | bounds | within 10 % of the optimum | favourable band (ratio < 1) |\n|---|---|---|---|---|"
     );
-    if let Some(d) = &r.best.details.deviation {
-        let _ = write!(
+    let band = |b: &Option<crate::optimize::slices::Band>| match b {
+        Some(b) => format!(
+            "{:.4} … {:.4}{}{}",
+            b.low,
+            b.high,
+            if b.at_min { " (from min)" } else { "" },
+            if b.at_max { " (to max)" } else { "" }
+        ),
+        None => "—".to_string(),
+    };
+    for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
+        let vr = report.variables.get(i);
+        let bound = match vr.and_then(|r| r.on_bound) {
+            Some(b) => format!(" **on the {b} bound**"),
+            None => String::new(),
+        };
+        let _ = writeln!(
             md,
-            "; Δψ_w {:+.3e} rad, Δγ {:+.3e} rad, ΔY {:+.2} m, ΔZ {:+.2} m",
-            d.d_psi_w_rad, d.d_gamma_rad, d.d_y_m, d.d_z_m
+            "| `{}` | {:.6}{bound} | [{}, {}] | {} | {} |",
+            v.key,
+            x,
+            v.min,
+            v.max,
+            vr.map_or("—".into(), |r| band(&r.tolerance_band)),
+            vr.map_or("—".into(), |r| band(&r.favourable_band))
         );
     }
-    let _ = writeln!(md, ".\n");
+    if report.variables.iter().any(|v| v.on_bound.is_some()) {
+        let _ = writeln!(md, "\n**Warning**: the optimum lies on a bound of the range searched; a better design may lie beyond it.");
+    }
+    let _ = writeln!(
+        md,
+        "\n`{}` {:.4e} at the optimum, {:.4e} on the rigid reference: ratio {:.4}.\n",
+        spec.objective.name(),
+        r.best.details.measure,
+        r.best.details.rigid_measure,
+        r.best.value
+    );
+    if let Some(d) = &r.best.details.deviation {
+        let _ = writeln!(md, "Both planes at the file's imperfection direction:\n\n| | Δψ_w, rad | Δγ, rad | ΔY, m | ΔZ, m |\n|---|---|---|---|---|");
+        let _ = writeln!(
+            md,
+            "| optimum | {:+.4e} | {:+.4e} | {:+.3} | {:+.3} |",
+            d.d_psi_w_rad, d.d_gamma_rad, d.d_y_m, d.d_z_m
+        );
+        if let Some(g) = &obj.reference().deviation {
+            let _ = writeln!(
+                md,
+                "| rigid reference | {:+.4e} | {:+.4e} | {:+.3} | {:+.3} |",
+                g.d_psi_w_rad, g.d_gamma_rad, g.d_y_m, g.d_z_m
+            );
+        }
+        let _ = writeln!(md);
+    }
     if let Some(o) = &r.best.details.salvo {
         salvo_table(&mut md, o);
     }

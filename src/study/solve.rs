@@ -12,7 +12,7 @@ use super::{Study, StudyError};
 use crate::analysis::ideal::{ideal_launch, IdealLaunch};
 use crate::analysis::measure::Dispersion;
 use crate::analysis::montecarlo::{Bootstrap, MonteCarloResult, SampleRecord};
-use crate::optimize::slices::{slices, Slice};
+use crate::optimize::slices::{slices, Band, Slice};
 use crate::optimize::solve::{solve as search, SolveResult};
 use crate::optimize::SolveObserver;
 use crate::problem::ProblemDoc;
@@ -27,14 +27,69 @@ pub struct SolveReport {
     /// Why the ideal launch conditions are missing, when they could not be computed.
     #[serde(skip)]
     pub ideal_launch_error: Option<String>,
-    /// The objective along each variable through the optimum (not after an interrupt).
+    /// The objective along each variable through the optimum, over its whole range (not after
+    /// an interrupt, nor when not asked for).
     pub slices: Vec<Slice>,
+    /// Per variable: where the optimum sits and its bands (from the slices).
+    pub variables: Vec<VariableReport>,
     /// A Monte Carlo objective: the fixed sample set flown again at the optimum with every
     /// record kept, its statistics with bootstrap intervals for the optimum and its rigid
     /// reference (not after an interrupt).
     pub montecarlo: Option<MonteCarloResult>,
     #[serde(skip)]
     pub montecarlo_records: Vec<SampleRecord>,
+}
+
+/// The objective stays within this fraction of the optimum over the tolerance band.
+pub const TOLERANCE_FRACTION: f64 = 0.10;
+
+/// One design variable at the optimum.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariableReport {
+    pub key: String,
+    pub value: f64,
+    /// The optimum lies on a bound of the range searched (a better design may lie beyond it).
+    pub on_bound: Option<&'static str>,
+    /// Where the objective stays within 10 % of the optimum, the others held at the optimum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance_band: Option<Band>,
+    /// Where the ratio to the rigid reference stays below 1 (the favourable band).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub favourable_band: Option<Band>,
+}
+
+fn variable_reports(
+    objective: &ScenarioObjective,
+    best: &[f64],
+    best_value: f64,
+    slices: &[Slice],
+) -> Vec<VariableReport> {
+    objective
+        .spec()
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let x = best[i];
+            let tol = 1e-9 * (v.max - v.min);
+            let on_bound = if x <= v.min + tol {
+                Some("min")
+            } else if x >= v.max - tol {
+                Some("max")
+            } else {
+                None
+            };
+            let slice = slices.get(i);
+            VariableReport {
+                key: v.key.clone(),
+                value: x,
+                on_bound,
+                tolerance_band: slice
+                    .and_then(|s| s.band(x, best_value.abs() * (1.0 + TOLERANCE_FRACTION))),
+                favourable_band: slice.and_then(|s| s.band(x, 1.0)),
+            }
+        })
+        .collect()
 }
 
 /// The design objective of a study.
@@ -105,13 +160,21 @@ pub fn solve(
     let slices = if result.interrupted || !with_slices {
         Vec::new()
     } else {
-        slices(objective, &result.best.x)
+        // A Monte Carlo design costs hundreds of flights: a coarser slice.
+        let across = if matches!(spec.objective, Dispersion::MonteCarlo(_)) {
+            9
+        } else {
+            25
+        };
+        slices(objective, &result.best.x, across)
     };
+    let variables = variable_reports(objective, &result.best.x, result.best.value, &slices);
     Ok(SolveReport {
         result,
         ideal_launch: ideal,
         ideal_launch_error: ideal_error,
         slices,
+        variables,
         montecarlo,
         montecarlo_records,
     })

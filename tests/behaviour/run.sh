@@ -7,9 +7,10 @@
 # Each line of commands.txt is: <output name> <launchopt arguments...>; the literal OUT in the
 # arguments is replaced by the output path (a file, or a directory for solve).
 #
-# The records are the pre-refactor program's output, except solve_all.json: re-recorded when the
-# default design basis became the fixed rigid reference (its design variables move the rigid
-# launcher; every other record is unchanged by that).
+# The records are the pre-refactor program's output, except the solve_*.json files: re-recorded
+# when the default design basis became the fixed rigid reference (solve_all's variables move
+# the rigid launcher) and the slices came to span each variable's whole range (issue 12); the
+# simulate, sweep and linearize records are still the pre-refactor ones.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 top="$(cd "$here/../.." && pwd)"
