@@ -367,3 +367,87 @@ fn the_main_job_beats_the_rigid_reference_in_both_planes() {
         r.best.value
     );
 }
+
+/// No design meets the constraints (a stiffness limit no launcher of the range can meet):
+/// `solve` reports and writes the least-violating design, names the violated constraint and
+/// exits 3.
+#[test]
+fn an_infeasible_design_problem_exits_3_with_the_least_violating_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let problem = dir.path().join("stiff.toml");
+    let base = std::fs::canonicalize("problems/cochran1980_solve_fig16.toml").unwrap();
+    std::fs::write(
+        &problem,
+        format!(
+            "base = {:?}\n[design.constraints]\nmax_stiffness_nm_per_rad = 1.0\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let out = Command::cargo_bin("launchopt")
+        .unwrap()
+        .arg("solve")
+        .arg(&problem)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(err.contains("max_stiffness_nm_per_rad"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("VIOLATED"));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("solve.json")).unwrap()).unwrap();
+    // The least-violating design: the softest launcher of the range (5 Hz).
+    let x = json["result"]["best"]["x"][0].as_f64().unwrap();
+    assert!((x - 5.0).abs() < 1e-6, "{x}");
+}
+
+/// The build sheet of the main job's optimum: K = I (2πf)² with the loaded inertia (the
+/// problem's frequency basis is "loaded"), C = 2ζ√(K I), the loaded launcher mode at the
+/// chosen frequency, and a rail of the printed twist gives the chosen spin at end of guidance.
+#[test]
+fn the_build_sheet_builds_the_optimum() {
+    use launchopt::sim::Simulator;
+    use std::f64::consts::PI;
+    let d = doc("problems/cochran1980_solve_frequency.toml");
+    let obj = objective_of(d.clone()).unwrap();
+    let report =
+        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), false).unwrap();
+    let sheet = report.build_sheet.unwrap();
+    let f = report.result.best.x[0];
+    let zeta = d.get("launcher.damping_ratio").unwrap_or(0.0);
+    let inertia = sheet.inertia_loaded[0].value;
+    for j in &sheet.joints {
+        let k = inertia * (2.0 * PI * f).powi(2);
+        assert!(
+            (j.stiffness_nm_per_rad / k - 1.0).abs() < 1e-12,
+            "{j:?} vs {k}"
+        );
+        let c = 2.0 * zeta * (k * inertia).sqrt();
+        assert!(
+            (j.damping_nms_per_rad - c).abs() <= 1e-9 * c.max(1.0),
+            "{j:?} vs {c}"
+        );
+    }
+    assert!(
+        (sheet.modes_loaded_hz[0] / f - 1.0).abs() < 1e-9,
+        "{:?}",
+        sheet.modes_loaded_hz
+    );
+    // The rail of the printed twist, given as a twist instead of a spin.
+    let spin = d.get("rail.spin_at_eog_hz").unwrap();
+    let mut with_twist = obj.doc_at(&report.result.best.x).unwrap();
+    with_twist.remove("rail.spin_at_eog_hz");
+    with_twist
+        .set("rail.twist_m_per_rev", sheet.twist_m_per_rev.unwrap())
+        .unwrap();
+    let sim = Simulator::new(with_twist.validate().unwrap().scenario).unwrap();
+    let eog = sim.nominal().rigid().run(false).unwrap().summary.eog;
+    assert!(
+        (eog.spin_hz / spin - 1.0).abs() < 1e-6,
+        "{} vs {spin}",
+        eog.spin_hz
+    );
+}

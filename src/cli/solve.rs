@@ -9,9 +9,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{parse_sets, Failure};
 use crate::optimize::SolveObserver;
 use crate::report::solve::write_all;
+use crate::study::buildsheet::sig;
 use crate::study::objective::ScenarioObjective;
 use crate::study::solve::{objective, solve, SolveReport};
 use crate::study::Study;
+
+/// A constraint value g above this (relative to its limit) is violated.
+const INFEASIBLE: f64 = 1e-6;
 
 struct Progress {
     bar: ProgressBar,
@@ -95,6 +99,24 @@ pub fn run(
     }
     if result.interrupted {
         println!("interrupted: the best design found so far is reported");
+    }
+    // No design meets the constraints: the least-violating one was reported (and written);
+    // say so and exit 3 (README, "Exit codes").
+    let violated: Vec<String> = result
+        .constraint_names
+        .iter()
+        .zip(&result.best.constraints)
+        .filter(|(_, g)| **g > INFEASIBLE)
+        .map(|(n, g)| format!("{n} (g = {g:+.4})"))
+        .collect();
+    if !violated.is_empty() {
+        return Err(Failure {
+            code: 3,
+            message: format!(
+                "no design meets the constraints: the least-violating design found is reported, and violates {}",
+                violated.join(", ")
+            ),
+        });
     }
     Ok(())
 }
@@ -238,6 +260,15 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
             m.compliant.sigma_deflection_m, m.rigid.sigma_deflection_m, m.samples
         );
     }
+    if let Some(b) = &report.build_sheet {
+        println!(
+            "  build sheet ({} significant figures):",
+            crate::study::buildsheet::SIGNIFICANT_FIGURES
+        );
+        for (item, value) in b.rows() {
+            println!("    {item:<40} {value}");
+        }
+    }
     println!("  distinct local optima:");
     println!("    {:>3} {:>10} {:>12}  design", "#", "ratio", "violation");
     for (i, o) in r.optima.iter().enumerate() {
@@ -253,7 +284,7 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
     if !r.constraint_names.is_empty() {
         println!("  constraints at the optimum (g ≤ 0; 0 = active):");
         for (n, g) in r.constraint_names.iter().zip(&r.best.constraints) {
-            let state = if *g > 1e-6 {
+            let state = if *g > INFEASIBLE {
                 "VIOLATED"
             } else if *g > -1e-2 {
                 "active"
@@ -273,19 +304,6 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
             );
         }
     }
-}
-
-/// `x` to `n` significant figures (plain for ordinary magnitudes, scientific otherwise).
-fn sig(x: f64, n: usize) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if !(-3..6).contains(&e) {
-        return format!("{x:.prec$e}", prec = n.saturating_sub(1));
-    }
-    let decimals = (n as i32 - 1 - e).max(0) as usize;
-    format!("{x:.decimals$}")
 }
 
 fn bound_note(at_min: bool, at_max: bool) -> &'static str {

@@ -37,6 +37,8 @@ struct SolveJson<'a> {
     reference: &'a Reference,
     /// Per variable: bound, tolerance band, favourable band.
     variables: &'a [VariableReport],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    build_sheet: Option<&'a crate::study::buildsheet::BuildSheet>,
 }
 
 pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<String, ReportError> {
@@ -51,6 +53,7 @@ pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<Stri
         basis: obj.spec().basis.name(),
         reference: obj.reference(),
         variables: &report.variables,
+        build_sheet: report.build_sheet.as_ref(),
     };
     Ok(serde_json::to_string_pretty(&j)?)
 }
@@ -153,6 +156,17 @@ pub fn write_all(
                 "| rigid reference | {:+.4e} | {:+.4e} | {:+.3} | {:+.3} |",
                 g.d_psi_w_rad, g.d_gamma_rad, g.d_y_m, g.d_z_m
             );
+        }
+        let _ = writeln!(md);
+    }
+    if let Some(b) = &report.build_sheet {
+        let _ = writeln!(
+            md,
+            "## Build sheet\n\n{} significant figures (every digit in solve.json).\n\n| item | value |\n|---|---|",
+            crate::study::buildsheet::SIGNIFICANT_FIGURES
+        );
+        for (item, value) in b.rows() {
+            let _ = writeln!(md, "| {item} | {value} |");
         }
         let _ = writeln!(md);
     }

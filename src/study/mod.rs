@@ -3,6 +3,7 @@
 //! generic search (`optimize`) — and the solve pipeline with its ideal launch conditions and
 //! slices.
 
+pub mod buildsheet;
 pub mod design;
 pub mod objective;
 pub mod solve;

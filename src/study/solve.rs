@@ -6,6 +6,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
+use super::buildsheet::BuildSheet;
 use super::design::constraint_names;
 use super::objective::{DesignDetails, ScenarioObjective};
 use super::{Study, StudyError};
@@ -32,6 +33,8 @@ pub struct SolveReport {
     pub slices: Vec<Slice>,
     /// Per variable: where the optimum sits and its bands (from the slices).
     pub variables: Vec<VariableReport>,
+    /// What to build (not after an interrupt).
+    pub build_sheet: Option<BuildSheet>,
     /// A Monte Carlo objective: the fixed sample set flown again at the optimum with every
     /// record kept, its statistics with bootstrap intervals for the optimum and its rigid
     /// reference (not after an interrupt).
@@ -169,12 +172,22 @@ pub fn solve(
         slices(objective, &result.best.x, across)
     };
     let variables = variable_reports(objective, &result.best.x, result.best.value, &slices);
+    let build_sheet = if result.interrupted {
+        None
+    } else {
+        let sim = objective.simulator_at(&result.best.x)?;
+        let pivot = objective
+            .doc_at(&result.best.x)?
+            .get("launcher.pivot_to_cg_m");
+        Some(BuildSheet::of(&sim, pivot)?)
+    };
     Ok(SolveReport {
         result,
         ideal_launch: ideal,
         ideal_launch_error: ideal_error,
         slices,
         variables,
+        build_sheet,
         montecarlo,
         montecarlo_records,
     })

@@ -1,0 +1,177 @@
+//! The build sheet of a design: what a launcher shop needs to build the optimum — per joint the
+//! spring and damper (K = I (2πf)², C = 2ζ√(K I): docs/design.md §3.7), the launcher's natural
+//! frequencies loaded and empty (the generalised eigenvalues of its linearised chain,
+//! `sim::modes`), its inertia about the pivot loaded and empty, the rail (guidance and tip-off
+//! travel, twist per revolution for the chosen spin), the pivot location and the firing
+//! interval.
+
+use std::f64::consts::PI;
+
+use serde::Serialize;
+
+use crate::model::launcher::Property;
+use crate::sim::{SimError, Simulator};
+
+/// Significant figures the build sheet is printed with (the JSON keeps every digit).
+pub const SIGNIFICANT_FIGURES: usize = 4;
+
+/// One sprung launcher joint.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointSheet {
+    pub name: &'static str,
+    pub stiffness_nm_per_rad: f64,
+    pub damping_nms_per_rad: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BuildSheet {
+    /// Every free, sprung launcher joint.
+    pub joints: Vec<JointSheet>,
+    /// Launcher natural frequencies with every tube loaded, and empty, Hz (ascending).
+    pub modes_loaded_hz: Vec<f64>,
+    pub modes_empty_hz: Vec<f64>,
+    /// Launcher inertias about its joints, loaded and empty (kg·m²).
+    pub inertia_loaded: Vec<Property>,
+    pub inertia_empty: Vec<Property>,
+    pub guidance_length_m: f64,
+    pub tipoff_length_m: f64,
+    /// Rail length per revolution of the helix (signed: the handedness of the lead), m; `None`
+    /// for a straight rail.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub twist_m_per_rev: Option<f64>,
+    /// CG of the rocket at ignition aft of the pivot (pivot launcher), m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pivot_to_cg_m: Option<f64>,
+    /// Time between ignitions (several rounds), s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub firing_interval_s: Option<f64>,
+}
+
+impl BuildSheet {
+    /// The build sheet of the simulator's scenario (its rail resolved); `pivot_to_cg_m` is the
+    /// problem's key when it has one.
+    pub fn of(sim: &Simulator, pivot_to_cg_m: Option<f64>) -> Result<BuildSheet, SimError> {
+        let s = sim.scenario();
+        let n = s.rounds.tubes.len();
+        let (loaded, empty) = (vec![true; n], vec![false; n]);
+        let joints = sim
+            .launcher_chain(&loaded)
+            .joints
+            .iter()
+            .filter(|j| j.free && j.stiffness > 0.0)
+            .map(|j| JointSheet {
+                name: j.name,
+                stiffness_nm_per_rad: j.stiffness,
+                damping_nms_per_rad: j.damping,
+            })
+            .collect();
+        let lead = sim.rail().lead_rad_per_m;
+        Ok(BuildSheet {
+            joints,
+            modes_loaded_hz: sim.modes_hz(&loaded)?,
+            modes_empty_hz: sim.modes_hz(&empty)?,
+            inertia_loaded: sim.launcher_properties(&loaded),
+            inertia_empty: sim.launcher_properties(&empty),
+            guidance_length_m: s.rail.guidance_length_m,
+            tipoff_length_m: s.rail.tipoff_length_m,
+            twist_m_per_rev: (lead != 0.0).then(|| 2.0 * PI / lead),
+            pivot_to_cg_m,
+            firing_interval_s: (s.rounds.total() > 1).then_some(s.rounds.interval_s),
+        })
+    }
+
+    /// The sheet as (item, value with unit) rows, to `SIGNIFICANT_FIGURES` figures.
+    pub fn rows(&self) -> Vec<(String, String)> {
+        let g = |x: f64| sig(x, SIGNIFICANT_FIGURES);
+        let list = |v: &[f64]| v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ");
+        let mut rows = Vec::new();
+        for j in &self.joints {
+            rows.push((
+                format!("{} spring K", j.name),
+                format!("{} N·m/rad", g(j.stiffness_nm_per_rad)),
+            ));
+            rows.push((
+                format!("{} damper C", j.name),
+                format!("{} N·m·s/rad", g(j.damping_nms_per_rad)),
+            ));
+        }
+        rows.push((
+            "natural frequencies, loaded".into(),
+            format!("{} Hz", list(&self.modes_loaded_hz)),
+        ));
+        rows.push((
+            "natural frequencies, empty".into(),
+            format!("{} Hz", list(&self.modes_empty_hz)),
+        ));
+        for (label, props) in [
+            ("loaded", &self.inertia_loaded),
+            ("empty", &self.inertia_empty),
+        ] {
+            for p in props.iter() {
+                rows.push((
+                    format!("{} ({label})", p.name.replace('_', " ")),
+                    format!("{} kg·m²", g(p.value)),
+                ));
+            }
+        }
+        if let Some(d) = self.pivot_to_cg_m {
+            rows.push(("rocket CG aft of the pivot".into(), format!("{} m", g(d))));
+        }
+        rows.push((
+            "guidance length".into(),
+            format!("{} m", g(self.guidance_length_m)),
+        ));
+        if self.tipoff_length_m > 0.0 {
+            rows.push((
+                "tip-off travel".into(),
+                format!("{} m", g(self.tipoff_length_m)),
+            ));
+        }
+        rows.push((
+            "rail twist".into(),
+            match self.twist_m_per_rev {
+                Some(t) => format!("{} m per revolution", g(t)),
+                None => "straight".into(),
+            },
+        ));
+        if let Some(t) = self.firing_interval_s {
+            rows.push(("firing interval".into(), format!("{} s", g(t))));
+        }
+        rows
+    }
+}
+
+/// `x` to `n` significant figures (plain from 1e-3 to below 1e7, scientific otherwise).
+pub fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-3..7).contains(&e) {
+        return format!("{x:.prec$e}", prec = n.saturating_sub(1));
+    }
+    let decimals = n as i32 - 1 - e;
+    if decimals >= 0 {
+        format!("{x:.prec$}", prec = decimals as usize)
+    } else {
+        // More integer digits than figures: round them (227536 → 227500).
+        let unit = 10f64.powi(-decimals);
+        format!("{:.0}", (x / unit).round() * unit)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn significant_figures() {
+        assert_eq!(sig(12345.678, 4), "12350");
+        assert_eq!(sig(227536.0, 4), "227500");
+        assert_eq!(sig(4.082824, 4), "4.083");
+        assert_eq!(sig(0.0123456, 4), "0.01235");
+        assert_eq!(sig(2.0e7, 4), "2.000e7");
+        assert_eq!(sig(1774.4, 4), "1774");
+        assert_eq!(sig(-1.5e-5, 3), "-1.50e-5");
+    }
+}
