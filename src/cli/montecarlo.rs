@@ -187,6 +187,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         ..Bootstrap::default()
     };
     let identity = mc.identity(n, bootstrap);
+    let bootstrap = identity.bootstrap;
     let stop = stop_flag();
 
     if let Some(s) = a.shard {

@@ -50,6 +50,16 @@ pub struct Bootstrap {
     pub replicates: usize,
     pub level: f64,
     pub seed: u64,
+    /// Points per sample: the rounds of one sample (a salvo's ripple) share its launch-level
+    /// draws (aim errors, wind, launcher tolerances), so a replicate resamples whole samples —
+    /// the cluster bootstrap (Davison & Hinkley 1997, §3.8; docs/design.md [24]) — and the points of a pattern are
+    /// `cluster` consecutive rounds per sample. 1 for one round per sample.
+    #[serde(default = "one")]
+    pub cluster: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl Default for Bootstrap {
@@ -58,13 +68,26 @@ impl Default for Bootstrap {
             replicates: 1000,
             level: 0.95,
             seed: 1,
+            cluster: 1,
         }
     }
 }
 
-fn resample(n: usize, rng: &mut random::Stream, out: &mut Vec<usize>) {
+/// The indices of one replicate of `n` points in samples of `cluster` consecutive points: the
+/// samples drawn with replacement, each contributing all its points (with `cluster` = 1, n
+/// points drawn with replacement).
+fn resample(n: usize, cluster: usize, rng: &mut random::Stream, out: &mut Vec<usize>) {
     out.clear();
-    out.extend((0..n).map(|_| rng.random_range(0..n)));
+    let c = cluster.max(1);
+    if c == 1 || n % c != 0 {
+        out.extend((0..n).map(|_| rng.random_range(0..n)));
+        return;
+    }
+    let samples = n / c;
+    for _ in 0..samples {
+        let s = rng.random_range(0..samples);
+        out.extend(s * c..(s + 1) * c);
+    }
 }
 
 fn gather(points: &[[f64; 2]], idx: &[usize], out: &mut Vec<[f64; 2]>) {
@@ -109,7 +132,7 @@ impl Bootstrap {
                 let mut rng = random::stream(self.seed ^ BOOTSTRAP_SALT, b as u64);
                 let mut idx = Vec::with_capacity(n);
                 let mut pts = Vec::with_capacity(n);
-                resample(n, &mut rng, &mut idx);
+                resample(n, self.cluster, &mut rng, &mut idx);
                 gather(points, &idx, &mut pts);
                 stat.of(&pts, nominal)
             })
@@ -143,7 +166,7 @@ impl Bootstrap {
                 let mut idx = Vec::with_capacity(n);
                 let mut pa = Vec::with_capacity(n);
                 let mut pb = Vec::with_capacity(n);
-                resample(n, &mut rng, &mut idx);
+                resample(n, self.cluster, &mut rng, &mut idx);
                 gather(a, &idx, &mut pa);
                 gather(b, &idx, &mut pb);
                 stat.of(&pa, a_nominal) / stat.of(&pb, b_nominal)
@@ -179,9 +202,9 @@ impl Bootstrap {
                 let mut idx = Vec::with_capacity(na.max(nb));
                 let mut pa = Vec::with_capacity(na);
                 let mut pb = Vec::with_capacity(nb);
-                resample(na, &mut ra, &mut idx);
+                resample(na, self.cluster, &mut ra, &mut idx);
                 gather(a, &idx, &mut pa);
-                resample(nb, &mut rb, &mut idx);
+                resample(nb, self.cluster, &mut rb, &mut idx);
                 gather(b, &idx, &mut pb);
                 stat.of(&pa, a_nominal) / stat.of(&pb, b_nominal)
             })
@@ -238,13 +261,13 @@ impl Bootstrap {
                 let mut idx = Vec::with_capacity(n);
                 let mut pa = Vec::with_capacity(n);
                 let mut pb = Vec::with_capacity(n);
-                resample(n, &mut rng, &mut idx);
+                resample(n, self.cluster, &mut rng, &mut idx);
                 gather(a, &idx, &mut pa);
                 gather(b, &idx, &mut pb);
                 let sa = Statistic::all(&pa, a_nominal);
                 let sb = Statistic::all(&pb, b_nominal);
                 let mut rb = random::stream(self.seed ^ UNPAIRED_SALT, k as u64);
-                resample(n, &mut rb, &mut idx);
+                resample(n, self.cluster, &mut rb, &mut idx);
                 gather(b, &idx, &mut pb);
                 (sa, sb, Statistic::Cep.of(&pb, b_nominal))
             })
@@ -268,6 +291,27 @@ impl Bootstrap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cluster_replicate_takes_whole_samples() {
+        let mut rng = random::stream(3, 0);
+        let mut idx = Vec::new();
+        resample(12, 3, &mut rng, &mut idx);
+        assert_eq!(idx.len(), 12);
+        for block in idx.chunks(3) {
+            assert_eq!(block[0] % 3, 0, "{idx:?}");
+            assert_eq!(
+                (block[1], block[2]),
+                (block[0] + 1, block[0] + 2),
+                "{idx:?}"
+            );
+        }
+        // One point per sample: the ordinary bootstrap, the same draws as before clusters.
+        let (mut a, mut b) = (random::stream(3, 0), random::stream(3, 0));
+        resample(7, 1, &mut a, &mut idx);
+        let plain: Vec<usize> = (0..7).map(|_| b.random_range(0..7)).collect();
+        assert_eq!(idx, plain);
+    }
     use crate::numerics::distribution::Distribution;
     use crate::numerics::random::stream;
 

@@ -243,8 +243,11 @@ impl MonteCarloResult {
             replicates: b.replicates.min(200),
             ..b
         };
-        let convergence = convergence_counts(c.len())
+        // Counted in samples (whole clusters of rounds), reported in rounds.
+        let cluster = b.cluster.max(1);
+        let convergence = convergence_counts(c.len() / cluster)
             .into_iter()
+            .map(|k| k * cluster)
             .map(|k| {
                 let p = fig.pair(&c[..k], aim, &r[..k], aim);
                 ConvergencePoint {

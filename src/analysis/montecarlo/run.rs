@@ -182,7 +182,12 @@ impl MonteCarlo {
     }
 
     /// The identity of a run of `samples` samples of this problem.
+    /// The bootstrap resamples whole samples (`cluster` = the rounds of one sample).
     pub fn identity(&self, samples: usize, bootstrap: super::Bootstrap) -> super::RunIdentity {
+        let bootstrap = super::Bootstrap {
+            cluster: self.rounds,
+            ..bootstrap
+        };
         let end = match self.problem.scenario.end {
             EndCondition::Impact => "impact".to_string(),
             EndCondition::Range { x_m } => format!("range {x_m} m"),
