@@ -79,7 +79,7 @@ impl Default for Bootstrap {
 fn resample(n: usize, cluster: usize, rng: &mut random::Stream, out: &mut Vec<usize>) {
     out.clear();
     let c = cluster.max(1);
-    if c == 1 || n % c != 0 {
+    if c == 1 || !n.is_multiple_of(c) {
         out.extend((0..n).map(|_| rng.random_range(0..n)));
         return;
     }
