@@ -422,3 +422,34 @@ fn an_unwritable_output_leaves_no_other_output_behind() {
         "temp files left behind"
     );
 }
+
+/// A measure with nothing to compare on the rigid launcher is an input error naming the
+/// measure, not a NaN column: no imperfection at all, or a single-plane measure of an error in
+/// the other plane.
+#[test]
+fn a_zero_rigid_measure_is_an_input_error() {
+    let out = Command::cargo_bin("launchopt")
+        .unwrap()
+        .args([
+            "sweep",
+            "problems/cochran1980_nontipoff_loaded.toml",
+            "--param",
+            "launcher.frequency_hz",
+            "--from",
+            "5",
+            "--to",
+            "6",
+            "--step",
+            "1",
+            "--measure",
+            "psi_w",
+            "--set",
+            "imperfections.thrust_misalignment_y_rad=0",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--measure") && err.contains("psi_w"), "{err}");
+    assert!(err.contains("no imperfection"), "{err}");
+}

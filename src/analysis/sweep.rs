@@ -206,6 +206,29 @@ fn deviation_sweep(
     let base_rigid = deviation(&base.rigid())?;
     let base_rigid_rms = rms(&base.rigid())?;
     let base_rigid_scenario = base.scenario().rigid();
+    let zero_rigid = |v: f64, at: &str| {
+        AnalysisError::setting(
+            "--measure",
+            format!(
+                "'{}' is {v} on the rigid launcher {at}: a ratio to it does not exist ({})",
+                measure.name(),
+                match measure {
+                    _ if base_rigid.angular_rad() == 0.0 && base_rigid.lateral_m() == 0.0 => {
+                        "the rocket flies exactly as its nominal twin: it has no imperfection to compare (give [imperfections])"
+                    }
+                    Measure::PsiW => "the imperfection moves the rocket in the pitch plane only? try --measure gamma or angular",
+                    Measure::Gamma => "the imperfection moves the rocket in the yaw plane only? try --measure psi_w or angular",
+                    Measure::Y => "try --measure z or lateral",
+                    Measure::Z => "try --measure y or lateral",
+                    _ => "a rocket without imperfections has nothing to compare: give [imperfections]",
+                }
+            ),
+        )
+    };
+    let v = base_rigid_rms.unwrap_or_else(|| measure.value(&base_rigid));
+    if !(v.is_finite() && v > 0.0) {
+        return Err(zero_rigid(v, "of the problem as written"));
+    }
     let points = values
         .par_iter()
         .zip(scenarios.par_iter())
@@ -228,6 +251,10 @@ fn deviation_sweep(
                 (Some(a), Some(b)) => a / b,
                 _ => measure.value(&compliant) / measure.value(&rigid),
             };
+            if !ratio.is_finite() {
+                let v = rigid_rms.unwrap_or_else(|| measure.value(&rigid));
+                return Err(fail(zero_rigid(v, &format!("at {param} = {value}"))));
+            }
             progress();
             Ok(DeviationPoint {
                 value,
