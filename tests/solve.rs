@@ -330,7 +330,7 @@ fn the_fixed_reference_basis_minimises_the_absolute_deviation() {
 /// shows both planes beside the rigid reference's (so a trade of one plane into the other is
 /// visible).
 #[test]
-fn the_main_job_beats_the_rigid_reference_in_both_planes() {
+fn the_main_job_beats_the_rigid_reference_and_shows_both_planes() {
     let out = Command::cargo_bin("launchopt")
         .unwrap()
         .args(["solve", "problems/cochran1980_solve_frequency.toml"])

@@ -84,13 +84,19 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         "  nominal range {:.1} m; 95 % bootstrap intervals ({} replicates)",
         id.nominal.range_m, id.bootstrap.replicates
     );
+    let (c, g) = (id.nominal.compliant_m, id.nominal.rigid_m);
+    println!(
+        "  launcher mean jump (perfect rockets, compliant − rigid nominal point): range {:+.2} m, deflection {:+.2} m (boresight / firing-table correction; the CEP about the aim includes it)",
+        c[0] - g[0],
+        c[1] - g[1]
+    );
     for (name, p) in [
         ("compliant launcher", &r.compliant),
         ("rigid reference   ", &r.rigid),
     ] {
         let s = &p.stats;
         println!(
-            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   σ range {:.2} m   σ deflection {:.2} m   MPI bias {:+.2}, {:+.2} m",
+            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
             s.cep_m,
             p.intervals.cep.low,
             p.intervals.cep.high,

@@ -7,6 +7,8 @@ use std::sync::Arc;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{parse_sets, Failure};
+use crate::analysis::direction::Robust;
+use crate::analysis::measure::Dispersion;
 use crate::optimize::SolveObserver;
 use crate::report::solve::write_all;
 use crate::study::buildsheet::sig;
@@ -130,21 +132,26 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
         }
         crate::problem::DesignBasis::OwnRigid => "each design's own rigid launcher",
     };
-    println!(
-        "{name}: minimise {} ({}{}); ratio to {basis}; {} evaluations",
-        spec.objective.name(),
-        if spec.robust == crate::analysis::direction::Robust::None {
-            "at the file's imperfection direction"
-        } else {
-            "RMS over the imperfection direction: "
-        },
-        if spec.robust == crate::analysis::direction::Robust::None {
-            ""
-        } else {
+    let how = match spec.objective {
+        Dispersion::MonteCarlo(_) => format!(
+            "over Monte Carlo samples 0 … {} of [dispersion]",
+            spec.montecarlo_samples.saturating_sub(1)
+        ),
+        Dispersion::Pattern(_) => "over every round of every ripple".to_string(),
+        Dispersion::Deviation(_) if spec.robust == Robust::None => {
+            "at the file's imperfection direction".to_string()
+        }
+        Dispersion::Deviation(_) => format!(
+            "RMS over the imperfection direction: {}",
             spec.robust.name()
-        },
+        ),
+    };
+    println!(
+        "{name}: minimise {} ({how}); ratio to {basis}; {} evaluations",
+        spec.objective.name(),
         r.evaluations
     );
+    println!("  {}", conditions(obj));
     println!("  optimum:");
     for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
         println!(
@@ -160,14 +167,14 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
             }
             match &vr.tolerance_band {
                 Some(t) => println!(
-                    "      within 10 % of the optimum for {} … {}{}",
+                    "      objective within 10 % of its optimum value for {} … {}{}",
                     sig(t.low, 4),
                     sig(t.high, 4),
                     bound_note(t.at_min, t.at_max)
                 ),
                 None if report.slices.is_empty() => {}
                 None => {
-                    println!("      within 10 % of the optimum: only at the optimum (a knife-edge)")
+                    println!("      objective within 10 % of its optimum value: only at the optimum (a knife-edge)")
                 }
             }
             if let Some(f) = &vr.favourable_band {
@@ -181,41 +188,40 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
         }
     }
     println!(
-        "    {} {:.4e} ({})   rigid reference {:.4e}   ratio {:.4}",
+        "    {} {}   rigid reference {}   ratio {:.4}",
         spec.objective.name(),
-        r.best.details.measure,
-        unit(spec.objective),
-        r.best.details.rigid_measure,
+        with_unit(r.best.details.measure, unit(spec.objective)),
+        with_unit(r.best.details.rigid_measure, unit(spec.objective)),
         r.best.value
     );
+    if let Some(m) = &report.montecarlo {
+        let i = match spec.objective {
+            Dispersion::MonteCarlo(s) => m.ratio_interval(s),
+            _ => None,
+        };
+        if let Some(i) = i.filter(|i| i.low <= 1.0 && 1.0 <= i.high) {
+            println!(
+                "    warning: the 95 % interval of the ratio [{:.3}, {:.3}] includes 1: with {} samples this design is not distinguishable from the rigid launcher (raise design.montecarlo.n)",
+                i.low, i.high, spec.montecarlo_samples
+            );
+        }
+    }
     if let Some(d) = &r.best.details.deviation {
-        let reference = obj.reference().deviation;
+        let g = obj.reference().deviation.unwrap_or_default();
+        let mrad = |x: f64| format!("{:+.2}", 1e3 * x);
         println!(
             "    both planes at the file's imperfection direction (optimum | rigid reference):"
         );
-        let rd = |f: fn(&crate::analysis::deviation::Deviation) -> f64| {
-            reference
-                .as_ref()
-                .map_or("—".to_string(), |x| format!("{:+.4e}", f(x)))
-        };
-        let rm = |f: fn(&crate::analysis::deviation::Deviation) -> f64| {
-            reference
-                .as_ref()
-                .map_or("—".to_string(), |x| format!("{:+.3}", f(x)))
-        };
         println!(
-            "      Δψ_w {:+.4e} | {} rad    Δγ {:+.4e} | {} rad",
-            d.d_psi_w_rad,
-            rd(|x| x.d_psi_w_rad),
-            d.d_gamma_rad,
-            rd(|x| x.d_gamma_rad)
+            "      yaw Δψ_w {} | {} mrad    pitch Δγ {} | {} mrad",
+            mrad(d.d_psi_w_rad),
+            mrad(g.d_psi_w_rad),
+            mrad(d.d_gamma_rad),
+            mrad(g.d_gamma_rad)
         );
         println!(
-            "      ΔY {:+.3} | {} m    ΔZ {:+.3} | {} m",
-            d.d_y_m,
-            rm(|x| x.d_y_m),
-            d.d_z_m,
-            rm(|x| x.d_z_m)
+            "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
+            d.d_y_m, g.d_y_m, d.d_z_m, g.d_z_m
         );
     }
     if let Some(o) = &r.best.details.salvo {
@@ -268,16 +274,34 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
         for (item, value) in b.rows() {
             println!("    {item:<40} {value}");
         }
+        if let Some(d) = &r.best.details.derived {
+            println!(
+                "    {:<40} {} mrad, {} rad/s (size the stops and dampers for these)",
+                "max launcher deflection, rate",
+                sig(1e3 * d.max_launcher_deflection_rad, 4),
+                sig(d.max_launcher_rate_radps, 4)
+            );
+        }
     }
-    println!("  distinct local optima:");
-    println!("    {:>3} {:>10} {:>12}  design", "#", "ratio", "violation");
+    println!(
+        "  distinct local optima (a basin not refined — 0 evaluations — is its best sample point):"
+    );
+    println!(
+        "    {:>3} {:>10} {:>12} {:>12}  design",
+        "#", "ratio", "violation", "evaluations"
+    );
     for (i, o) in r.optima.iter().enumerate() {
-        let x: Vec<String> = o.x.iter().map(|v| format!("{v:.4}")).collect();
+        let x: Vec<String> = o.x.iter().map(|v| sig(*v, 5)).collect();
         println!(
-            "    {:>3} {:>10.4} {:>12.3e}  [{}]",
+            "    {:>3} {:>10.4} {:>12} {:>12}  [{}]",
             i + 1,
             o.ratio,
-            o.max_violation,
+            if o.max_violation > 0.0 {
+                format!("{:.3e}", o.max_violation)
+            } else {
+                "0".to_string()
+            },
+            o.evaluations,
             x.join(", ")
         );
     }
@@ -315,8 +339,7 @@ fn bound_note(at_min: bool, at_max: bool) -> &'static str {
     }
 }
 
-fn unit(d: crate::analysis::measure::Dispersion) -> &'static str {
-    use crate::analysis::measure::Dispersion;
+fn unit(d: Dispersion) -> &'static str {
     match d {
         Dispersion::Deviation(m) => m.unit(),
         Dispersion::Pattern(crate::analysis::measure::PatternMeasure::Impact) => "m",
@@ -324,4 +347,54 @@ fn unit(d: crate::analysis::measure::Dispersion) -> &'static str {
         Dispersion::Pattern(_) => "rad",
         Dispersion::MonteCarlo(s) => s.unit(),
     }
+}
+
+/// A measure in the unit a designer reads: rad as mrad, rad/s as mrad/s.
+fn with_unit(v: f64, unit: &str) -> String {
+    match unit {
+        "rad" => format!("{} mrad", sig(1e3 * v, 4)),
+        "rad/s" => format!("{} mrad/s", sig(1e3 * v, 4)),
+        u => format!("{} {u}", sig(v, 4)),
+    }
+}
+
+/// The conditions behind the numbers: the end condition, the launch, the imperfection.
+fn conditions(obj: &ScenarioObjective) -> String {
+    use crate::model::scenario::EndCondition;
+    let s = obj.base_scenario();
+    let end = match s.end {
+        EndCondition::Impact => "at impact".to_string(),
+        EndCondition::Range { x_m } => format!("at {} m downrange", sig(x_m, 4)),
+        EndCondition::Time { t_s } => format!("at t = {} s after ignition", sig(t_s, 4)),
+        EndCondition::TubeExit => "at tube exit".to_string(),
+    };
+    let im = &s.rocket.imperfection;
+    let mut parts = Vec::new();
+    if im.alpha_y != 0.0 || im.alpha_z != 0.0 {
+        parts.push(format!(
+            "thrust misalignment {} mrad",
+            sig(1e3 * im.alpha_y.hypot(im.alpha_z), 3)
+        ));
+    }
+    if im.offset_y != 0.0 || im.offset_z != 0.0 {
+        parts.push(format!(
+            "thrust offset {} mm",
+            sig(1e3 * im.offset_y.hypot(im.offset_z), 3)
+        ));
+    }
+    if im.mu2 != 0.0 || im.mu3 != 0.0 {
+        parts.push(format!(
+            "dynamic imbalance {} mrad",
+            sig(1e3 * im.mu2.hypot(im.mu3), 3)
+        ));
+    }
+    let imperfection = match obj.spec().objective {
+        Dispersion::MonteCarlo(_) => "imperfections drawn from [dispersion]".to_string(),
+        _ if parts.is_empty() => "no deterministic imperfection".to_string(),
+        _ => format!("the file's imperfection: {}", parts.join(", ")),
+    };
+    format!(
+        "deviations {end}, QE {}°, {imperfection}",
+        sig(s.launch.elevation_rad.to_degrees(), 4)
+    )
 }

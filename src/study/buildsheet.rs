@@ -86,12 +86,17 @@ impl BuildSheet {
         let list = |v: &[f64]| v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ");
         let mut rows = Vec::new();
         for j in &self.joints {
+            let axis = j
+                .name
+                .strip_prefix("launcher_")
+                .unwrap_or(j.name)
+                .replace('_', " ");
             rows.push((
-                format!("{} spring K", j.name),
+                format!("{axis} spring K"),
                 format!("{} N·m/rad", g(j.stiffness_nm_per_rad)),
             ));
             rows.push((
-                format!("{} damper C", j.name),
+                format!("{axis} damper C"),
                 format!("{} N·m·s/rad", g(j.damping_nms_per_rad)),
             ));
         }
@@ -130,7 +135,10 @@ impl BuildSheet {
         rows.push((
             "rail twist".into(),
             match self.twist_m_per_rev {
-                Some(t) => format!("{} m per revolution", g(t)),
+                Some(t) => format!(
+                    "{} m per revolution (solved for this problem's spin at EOG and launch)",
+                    g(t)
+                ),
                 None => "straight".into(),
             },
         ));

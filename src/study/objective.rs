@@ -199,6 +199,11 @@ impl ScenarioObjective {
         &self.spec
     }
 
+    /// The scenario of the problem as written.
+    pub fn base_scenario(&self) -> &Scenario {
+        self.base.scenario()
+    }
+
     /// The rigid reference: the rigid launcher of the problem as written.
     pub fn reference(&self) -> &Reference {
         &self.reference

@@ -209,6 +209,18 @@ pub fn cep_ratio(records: &[SampleRecord], nominal: &Nominal, b: &Bootstrap) -> 
 }
 
 impl MonteCarloResult {
+    /// The paired interval of the compliant / rigid ratio of `stat`.
+    pub fn ratio_interval(&self, stat: Statistic) -> Option<Interval> {
+        let r = &self.ratio;
+        match stat {
+            Statistic::Cep => r.cep,
+            Statistic::CepAim => r.cep_aim,
+            Statistic::SigmaRange => r.sigma_range,
+            Statistic::SigmaDeflection => r.sigma_deflection,
+            Statistic::EllipseArea => r.ellipse_area,
+        }
+    }
+
     /// The statistics of `records` (the samples done, in index order from 0).
     pub fn of(
         identity: RunIdentity,
