@@ -279,3 +279,56 @@ fn detent_phase_launcher_matches_e8() {
         assert!(n > 5, "too few detent samples ({n})");
     }
 }
+
+/// The ground-plane miss measures (`range`, `deflection`, `miss` and their angles) against the
+/// vacuum ballistic closed form: after burnout, in (near) vacuum under flat gravity, the centre
+/// of mass follows z(t) = z₀ + ż₀ t + ½ g t² (z down) to the ground z = pivot height, so the
+/// impact point of the perturbed and of the nominal rocket follows from their burnout states;
+/// their difference, resolved along and across a 30° azimuth, is what the measures report.
+#[test]
+fn ground_miss_measures_match_the_vacuum_ballistic_closed_form() {
+    use launchopt::analysis::deviation::deviation;
+    use launchopt::analysis::measure::Measure;
+    use launchopt::problem::ProblemDoc;
+    let mut d = ProblemDoc::load(std::path::Path::new(
+        "problems/cochran1980_nontipoff_loaded.toml",
+    ))
+    .unwrap();
+    d.set("environment.density_kgm3", 1e-12).unwrap();
+    d.set("launch.elevation_deg", 20.0).unwrap();
+    d.set("launch.azimuth_deg", 30.0).unwrap();
+    d.set_toml("end.condition", toml::Value::String("impact".into()))
+        .unwrap();
+    d.set("end.max_time_s", 300.0).unwrap();
+    d.set("integrator.rtol", 1e-11).unwrap();
+    d.set("integrator.atol", 1e-11).unwrap();
+    let p = d.validate().unwrap();
+    let ground = p.scenario.env.pivot_height_m;
+    let g = 9.80665;
+    let sim = Simulator::new(p.scenario).unwrap();
+    let impact = |s: &launchopt::sim::Summary| {
+        assert_eq!(s.burnout_state_at, "burnout");
+        let b = &s.burnout;
+        let t = (-b.vz_mps + (b.vz_mps * b.vz_mps - 2.0 * g * (b.z_m - ground)).sqrt()) / g;
+        [b.x_m + b.vx_mps * t, b.y_m + b.vy_mps * t]
+    };
+    let per = impact(&sim.run(false).unwrap().summary);
+    let nom = impact(&sim.nominal().run(false).unwrap().summary);
+    let (s, c) = 30f64.to_radians().sin_cos();
+    let (dx, dy) = (per[0] - nom[0], per[1] - nom[1]);
+    let (dr, dd) = (c * dx + s * dy, -s * dx + c * dy);
+    let range = c * nom[0] + s * nom[1];
+    let dev = deviation(&sim).unwrap();
+    eprintln!("closed form Δrange {dr:.4} m, Δdeflection {dd:.4} m at {range:.1} m");
+    assert!(dr.abs() > 1.0 && dd.abs() > 1.0, "a miss to measure");
+    for (m, want, tol) in [
+        (Measure::Range, dr.abs(), 1e-3),
+        (Measure::Deflection, dd.abs(), 1e-3),
+        (Measure::Miss, dr.hypot(dd), 1e-3),
+        (Measure::RangeAngle, dr.abs() / range, 1e-3 / range),
+        (Measure::DeflectionAngle, dd.abs() / range, 1e-3 / range),
+        (Measure::MissAngle, dr.hypot(dd) / range, 1e-3 / range),
+    ] {
+        assert_abs_diff_eq!(m.value(&dev), want, epsilon = tol);
+    }
+}

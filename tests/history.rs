@@ -46,7 +46,7 @@ fn deviation_history_ends_at_the_end_state_deviation() {
     assert!(h.t_s[0] >= per.summary.eog.t_s);
     assert_eq!(*h.t_s.last().unwrap(), per.summary.end.t_s);
 
-    let d = Deviation::between(&per.summary.end, &nom.summary.end);
+    let d = Deviation::between(&per.summary.end, &nom.summary.end, 0.0);
     let k = h.len() - 1;
     close(h.d_psi_w_rad[k], d.d_psi_w_rad, "d_psi_w");
     close(h.d_gamma_rad[k], d.d_gamma_rad, "d_gamma");

@@ -16,6 +16,16 @@ pub struct Deviation {
     /// Δψ_w and Δγ of the flight-path angles (eqs. ), rad.
     pub d_psi_w_rad: f64,
     pub d_gamma_rad: f64,
+    /// The horizontal miss resolved along the launch azimuth (range) and across it
+    /// (deflection, positive to the right), m; and the nominal point's distance along the
+    /// azimuth, m (the angular forms divide by it). Not serialised: the earth-frame components
+    /// above carry the same information.
+    #[serde(skip)]
+    pub d_range_m: f64,
+    #[serde(skip)]
+    pub d_deflection_m: f64,
+    #[serde(skip)]
+    pub nominal_range_m: f64,
 }
 
 /// Wrap an angle difference into (−π, π].
@@ -30,13 +40,24 @@ fn wrap_pi(a: f64) -> f64 {
 }
 
 impl Deviation {
-    pub fn between(perturbed: &PointSummary, nominal: &PointSummary) -> Deviation {
+    /// Perturbed − nominal; range and deflection along and across `azimuth_rad` (from x_E
+    /// towards y_E, docs/design.md §3.1).
+    pub fn between(
+        perturbed: &PointSummary,
+        nominal: &PointSummary,
+        azimuth_rad: f64,
+    ) -> Deviation {
+        let (dx, dy) = (perturbed.x_m - nominal.x_m, perturbed.y_m - nominal.y_m);
+        let (s, c) = azimuth_rad.sin_cos();
         Deviation {
-            d_x_m: perturbed.x_m - nominal.x_m,
-            d_y_m: perturbed.y_m - nominal.y_m,
+            d_x_m: dx,
+            d_y_m: dy,
             d_z_m: perturbed.z_m - nominal.z_m,
             d_psi_w_rad: wrap_pi(perturbed.psi_w_rad - nominal.psi_w_rad),
             d_gamma_rad: perturbed.gamma_rad - nominal.gamma_rad,
+            d_range_m: c * dx + s * dy,
+            d_deflection_m: -s * dx + c * dy,
+            nominal_range_m: c * nominal.x_m + s * nominal.y_m,
         }
     }
 
@@ -69,7 +90,11 @@ impl DesignDeviation {
 pub fn deviation(sim: &Simulator) -> Result<Deviation, SimError> {
     let perturbed = sim.run(false)?.summary.end;
     let nominal = sim.nominal().run(false)?.summary.end;
-    Ok(Deviation::between(&perturbed, &nominal))
+    Ok(Deviation::between(
+        &perturbed,
+        &nominal,
+        sim.scenario().launch.azimuth_rad,
+    ))
 }
 
 /// Compliant and rigid-launcher deviations of one design (four flights).
@@ -96,6 +121,7 @@ mod tests {
             d_z_m: 4.0,
             d_psi_w_rad: 0.3,
             d_gamma_rad: -0.4,
+            ..Deviation::default()
         };
         assert!((d.lateral_m() - 5.0).abs() < 1e-15);
         assert!((d.angular_rad() - 0.5).abs() < 1e-15);

@@ -110,7 +110,12 @@ pub fn robust(
         .into_par_iter()
         .map(|k| {
             let beta = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            flight_at(sim, beta).map(|p| (beta, Deviation::between(&p, &nominal)))
+            flight_at(sim, beta).map(|p| {
+                (
+                    beta,
+                    Deviation::between(&p, &nominal, sim.scenario().launch.azimuth_rad),
+                )
+            })
         })
         .collect::<Result<_, _>>()?;
     let sq = |d: &Deviation| {
@@ -132,8 +137,16 @@ pub fn robust(
 /// The two-flight shortcut alone (the optimizer's objective): flights at β = 0 and π/2.
 pub fn shortcut_rms(sim: &Simulator, measure: Measure) -> Result<f64, SimError> {
     let nominal = sim.nominal().run(false)?.summary.end;
-    let d0 = Deviation::between(&flight_at(sim, 0.0)?, &nominal);
-    let d90 = Deviation::between(&flight_at(sim, std::f64::consts::FRAC_PI_2)?, &nominal);
+    let d0 = Deviation::between(
+        &flight_at(sim, 0.0)?,
+        &nominal,
+        sim.scenario().launch.azimuth_rad,
+    );
+    let d90 = Deviation::between(
+        &flight_at(sim, std::f64::consts::FRAC_PI_2)?,
+        &nominal,
+        sim.scenario().launch.azimuth_rad,
+    );
     let sq = |d: &Deviation| {
         let v = measure.vector(d);
         v[0] * v[0] + v[1] * v[1]
@@ -191,7 +204,11 @@ pub fn independent_shortcut(
     for part in [t, m] {
         for beta in [0.0, std::f64::consts::FRAC_PI_2] {
             let s = flight_with(sim, rotated(&part, beta))?;
-            total += sq(&Deviation::between(&s.end, &nominal.end));
+            total += sq(&Deviation::between(
+                &s.end,
+                &nominal.end,
+                sim.scenario().launch.azimuth_rad,
+            ));
             flights.push(s);
         }
     }
@@ -224,7 +241,11 @@ pub fn independent_sampled(
                 ..a
             };
             flight_with(sim, im).map(|s| {
-                let v = measure.vector(&Deviation::between(&s.end, &nominal.end));
+                let v = measure.vector(&Deviation::between(
+                    &s.end,
+                    &nominal.end,
+                    sim.scenario().launch.azimuth_rad,
+                ));
                 v[0] * v[0] + v[1] * v[1]
             })
         })

@@ -96,7 +96,13 @@ pub fn launch_map(sim: &Simulator) -> Result<LaunchMap, SimError> {
         sim.scenario().launch.azimuth_rad,
     );
     let nominal = sim.nominal().rigid().run(false)?.summary.end;
-    let dev = |p: &PointSummary| as_vec(&Deviation::between(p, &nominal));
+    let dev = |p: &PointSummary| {
+        as_vec(&Deviation::between(
+            p,
+            &nominal,
+            sim.scenario().launch.azimuth_rad,
+        ))
+    };
     let mut jacobian = [[0.0; 6]; 5];
     for j in 0..6 {
         let mut d = [0.0; 6];

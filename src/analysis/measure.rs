@@ -30,17 +30,46 @@ pub enum Measure {
     Y,
     /// |ΔZ|.
     Z,
+    /// |Δrange|: the miss along the launch azimuth, m (impact or range end).
+    Range,
+    /// |Δdeflection|: the miss across the azimuth, m.
+    Deflection,
+    /// √(Δrange² + Δdeflection²): the radial miss in the ground plane, m.
+    Miss,
+    /// The same as angles at the nominal range (miss / range), rad.
+    RangeAngle,
+    DeflectionAngle,
+    MissAngle,
 }
 
 impl Measure {
-    pub const ALL: [Measure; 6] = [
+    pub const ALL: [Measure; 12] = [
         Measure::PsiW,
         Measure::Gamma,
         Measure::Angular,
         Measure::Lateral,
         Measure::Y,
         Measure::Z,
+        Measure::Range,
+        Measure::Deflection,
+        Measure::Miss,
+        Measure::RangeAngle,
+        Measure::DeflectionAngle,
+        Measure::MissAngle,
     ];
+
+    /// A measure of the miss in the ground plane (needs an impact or a range end).
+    pub fn is_ground_miss(&self) -> bool {
+        matches!(
+            self,
+            Measure::Range
+                | Measure::Deflection
+                | Measure::Miss
+                | Measure::RangeAngle
+                | Measure::DeflectionAngle
+                | Measure::MissAngle
+        )
+    }
 
     pub fn name(&self) -> &'static str {
         match self {
@@ -50,6 +79,12 @@ impl Measure {
             Measure::Lateral => "lateral",
             Measure::Y => "y",
             Measure::Z => "z",
+            Measure::Range => "range",
+            Measure::Deflection => "deflection",
+            Measure::Miss => "miss",
+            Measure::RangeAngle => "range_angle",
+            Measure::DeflectionAngle => "deflection_angle",
+            Measure::MissAngle => "miss_angle",
         }
     }
 
@@ -67,6 +102,18 @@ impl Measure {
             Measure::Lateral => [d.d_y_m, d.d_z_m],
             Measure::Y => [d.d_y_m, 0.0],
             Measure::Z => [d.d_z_m, 0.0],
+            Measure::Range => [d.d_range_m, 0.0],
+            Measure::Deflection => [d.d_deflection_m, 0.0],
+            Measure::Miss => [d.d_range_m, d.d_deflection_m],
+            Measure::RangeAngle | Measure::DeflectionAngle | Measure::MissAngle => {
+                let r = d.nominal_range_m;
+                let a = if r > 0.0 { 1.0 / r } else { f64::NAN };
+                match self {
+                    Measure::RangeAngle => [a * d.d_range_m, 0.0],
+                    Measure::DeflectionAngle => [a * d.d_deflection_m, 0.0],
+                    _ => [a * d.d_range_m, a * d.d_deflection_m],
+                }
+            }
         }
     }
 
@@ -77,7 +124,12 @@ impl Measure {
 
     pub fn unit(&self) -> &'static str {
         match self {
-            Measure::PsiW | Measure::Gamma | Measure::Angular => "rad",
+            Measure::PsiW
+            | Measure::Gamma
+            | Measure::Angular
+            | Measure::RangeAngle
+            | Measure::DeflectionAngle
+            | Measure::MissAngle => "rad",
             _ => "m",
         }
     }
@@ -230,6 +282,15 @@ impl Dispersion {
             )),
             Dispersion::Pattern(PatternMeasure::Impact) if scenario.end != EndCondition::Impact => {
                 bad("'impact' needs the rounds flown to impact (end.condition = \"impact\")".into())
+            }
+            Dispersion::Deviation(m)
+                if m.is_ground_miss()
+                    && !matches!(scenario.end, EndCondition::Impact | EndCondition::Range { .. }) =>
+            {
+                bad(format!(
+                    "'{}' is a miss in the ground plane: it needs end.condition = \"impact\" (or \"range\"); at this end condition use \"lateral\", \"y\", \"z\" or the angles",
+                    m.name()
+                ))
             }
             Dispersion::MonteCarlo(m) if scenario.end == EndCondition::TubeExit => bad(format!(
                 "'{}' is a statistic of end points, but end.condition = \"tube_exit\" has none (use \"impact\", \"range\" or \"time\")",

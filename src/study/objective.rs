@@ -305,7 +305,11 @@ impl ScenarioObjective {
     ) -> Result<(f64, Deviation, Vec<Summary>), SimError> {
         let nominal = sim.nominal().run(false)?.summary;
         let perturbed = sim.run(false)?.summary;
-        let d0 = Deviation::between(&perturbed.end, &nominal.end);
+        let d0 = Deviation::between(
+            &perturbed.end,
+            &nominal.end,
+            sim.scenario().launch.azimuth_rad,
+        );
         let sq = |d: &Deviation| {
             let v = m.vector(d);
             v[0] * v[0] + v[1] * v[1]
@@ -332,7 +336,8 @@ impl ScenarioObjective {
             }
             Robust::Shortcut | Robust::Sampled => {
                 let p90 = turned().run(false)?.summary;
-                let d90 = Deviation::between(&p90.end, &nominal.end);
+                let d90 =
+                    Deviation::between(&p90.end, &nominal.end, sim.scenario().launch.azimuth_rad);
                 flights.push(p90);
                 match self.spec.robust {
                     Robust::Sampled => robust(sim, m, self.directions)?.sampled,
