@@ -31,6 +31,11 @@ impl SolveObserver for Progress {
     fn stage(&self, name: &str) {
         self.bar.set_prefix(name.to_string());
     }
+    fn batch_progress(&self, done: usize, batch: usize) {
+        self.bar
+            .set_message(format!("{done}/{batch} designs of this batch"));
+        self.bar.tick();
+    }
 }
 
 pub fn run(

@@ -71,11 +71,19 @@ impl<'a, O: DesignObjective> Evaluator<'a, O> {
             return Err(OptimizeError::Interrupted);
         }
         let snapped: Vec<Vec<f64>> = xs.iter().map(|x| self.snap(x)).collect();
+        let done = std::sync::atomic::AtomicUsize::new(0);
         let results: Vec<(Evaluated<O::Details>, bool)> = snapped
             .par_iter()
-            .map(|x| match self.cached(x) {
-                Some(e) => (e, false),
-                None => (self.fresh(x), true),
+            .map(|x| {
+                let r = match self.cached(x) {
+                    Some(e) => (e, false),
+                    None => (self.fresh(x), true),
+                };
+                if snapped.len() > 1 {
+                    let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    self.observer.batch_progress(k, snapped.len());
+                }
+                r
             })
             .collect();
         let mut out = Vec::with_capacity(results.len());

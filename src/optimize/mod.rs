@@ -122,6 +122,9 @@ impl<D> Evaluated<D> {
 /// What the search reports while it runs (e.g. a progress bar); called from any thread.
 pub trait SolveObserver: Sync {
     fn evaluated(&self, _count: usize, _best: f64) {}
+    /// A design of a parallel batch finished (`done` of `batch`, in completion order: for a
+    /// progress display only — the log and the result are in input order).
+    fn batch_progress(&self, _done: usize, _batch: usize) {}
     fn stage(&self, _name: &str) {}
 }
 
