@@ -86,11 +86,8 @@ impl BuildSheet {
         let list = |v: &[f64]| v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ");
         let mut rows = Vec::new();
         for j in &self.joints {
-            let axis = j
-                .name
-                .strip_prefix("launcher_")
-                .unwrap_or(j.name)
-                .replace('_', " ");
+            let short = j.name.strip_prefix("launcher_").unwrap_or(j.name);
+            let axis = short.replace('_', " ");
             rows.push((
                 format!("{axis} spring K"),
                 format!("{} N·m/rad", g(j.stiffness_nm_per_rad)),
@@ -99,6 +96,17 @@ impl BuildSheet {
                 format!("{axis} damper C"),
                 format!("{} N·m·s/rad", g(j.damping_nms_per_rad)),
             ));
+            // ζ = C / (2 √(K I)) with the loaded inertia about this axis (docs/design.md §3.7),
+            // where the launcher reports one.
+            let inertia = self
+                .inertia_loaded
+                .iter()
+                .find(|p| p.name == format!("{short}_inertia"))
+                .map(|p| p.value);
+            if let Some(i) = inertia.filter(|i| *i > 0.0) {
+                let zeta = j.damping_nms_per_rad / (2.0 * (j.stiffness_nm_per_rad * i).sqrt());
+                rows.push((format!("{axis} damping ratio ζ (loaded)"), g(zeta)));
+            }
         }
         rows.push((
             "natural frequencies, loaded".into(),
