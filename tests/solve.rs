@@ -414,8 +414,18 @@ fn the_build_sheet_builds_the_optimum() {
     let d = doc("problems/cochran1980_solve_frequency.toml");
     let obj = objective_of(d.clone()).unwrap();
     let report =
-        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), false).unwrap();
-    let sheet = report.build_sheet.unwrap();
+        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), true).unwrap();
+    let sheet = report.build_sheet.clone().unwrap();
+    // The stiffness band is the frequency's tolerance band through K ∝ f².
+    let fb = report.result.best.x[0];
+    let band = report.variables[0].tolerance_band.unwrap();
+    for j in &sheet.joints {
+        let [lo, hi] = j.stiffness_band_nm_per_rad.unwrap();
+        let k = j.stiffness_nm_per_rad;
+        assert!((lo / k - (band.low / fb).powi(2)).abs() < 1e-12);
+        assert!((hi / k - (band.high / fb).powi(2)).abs() < 1e-12);
+        assert!(lo < k && k < hi);
+    }
     let f = report.result.best.x[0];
     let zeta = d.get("launcher.damping_ratio").unwrap_or(0.0);
     let inertia = sheet.inertia_loaded[0].value;

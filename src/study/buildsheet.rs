@@ -21,6 +21,10 @@ pub struct JointSheet {
     pub name: &'static str,
     pub stiffness_nm_per_rad: f64,
     pub damping_nms_per_rad: f64,
+    /// The stiffnesses over which the objective stays within 10 % of its optimum (from a
+    /// frequency variable's tolerance band), N·m/rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_band_nm_per_rad: Option<[f64; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -63,6 +67,7 @@ impl BuildSheet {
                 name: j.name,
                 stiffness_nm_per_rad: j.stiffness,
                 damping_nms_per_rad: j.damping,
+                stiffness_band_nm_per_rad: None,
             })
             .collect();
         let lead = sim.rail().lead_rad_per_m;
@@ -90,7 +95,15 @@ impl BuildSheet {
             let axis = short.replace('_', " ");
             rows.push((
                 format!("{axis} spring K"),
-                format!("{} N·m/rad", g(j.stiffness_nm_per_rad)),
+                match j.stiffness_band_nm_per_rad {
+                    Some([lo, hi]) => format!(
+                        "{} N·m/rad ({} … {} keeps the objective within 10 %, ζ held)",
+                        g(j.stiffness_nm_per_rad),
+                        g(lo),
+                        g(hi)
+                    ),
+                    None => format!("{} N·m/rad", g(j.stiffness_nm_per_rad)),
+                },
             ));
             rows.push((
                 format!("{axis} damper C"),

@@ -179,7 +179,29 @@ pub fn solve(
         let pivot = objective
             .doc_at(&result.best.x)?
             .get("launcher.pivot_to_cg_m");
-        Some(BuildSheet::of(&sim, pivot)?)
+        let mut sheet = BuildSheet::of(&sim, pivot)?;
+        // A frequency variable's tolerance band as a stiffness band: K ∝ f² at a fixed inertia
+        // (K = I (2πf)², docs/design.md §3.7).
+        for vr in &variables {
+            let axes: &[&str] = match vr.key.as_str() {
+                "launcher.frequency_hz" => &["pitch", "yaw"],
+                "launcher.frequency_pitch_hz" => &["pitch"],
+                "launcher.frequency_yaw_hz" => &["yaw"],
+                _ => &[],
+            };
+            if let (Some(b), true) = (&vr.tolerance_band, vr.value > 0.0) {
+                for j in sheet.joints.iter_mut() {
+                    if axes.iter().any(|a| j.name == format!("launcher_{a}")) {
+                        let k = j.stiffness_nm_per_rad;
+                        j.stiffness_band_nm_per_rad = Some([
+                            k * (b.low / vr.value).powi(2),
+                            k * (b.high / vr.value).powi(2),
+                        ]);
+                    }
+                }
+            }
+        }
+        Some(sheet)
     };
     Ok(SolveReport {
         result,
