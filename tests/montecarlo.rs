@@ -559,21 +559,30 @@ fn bad_dispersion_input_names_the_field() {
 
 /// A Monte Carlo objective (`design.objective = "cep"`, …): every design flies the fixed sample
 /// set, so the objective is a pure function of the design — the same value twice, and exactly
-/// the statistic ratio an independent `MonteCarlo` run of that design gives. The second design
-/// takes its rigid side from the cache the first filled (same rigid reference): the equality
-/// checks that cache as well.
+/// the statistic ratio an independent `MonteCarlo` run of that design gives, on both bases:
+/// the fixed rigid reference (flown once), and each design's own rigid launcher, where the
+/// second design takes its rigid side from the cache the first filled (same rigid scenario) —
+/// the equality checks that cache as well.
 #[test]
 fn a_montecarlo_objective_is_the_fixed_sample_sets_ratio() {
     use launchopt::analysis::montecarlo::Statistic;
     use launchopt::optimize::DesignObjective;
     let mut d = ProblemDoc::load(Path::new("problems/cochran1980_solve_montecarlo.toml")).unwrap();
     d.set("design.montecarlo.n", 40.0).unwrap();
-    for (name, stat) in [
-        ("cep", Statistic::Cep),
-        ("sigma_deflection", Statistic::SigmaDeflection),
+    for (name, stat, basis) in [
+        ("cep", Statistic::Cep, "rigid_reference"),
+        (
+            "sigma_deflection",
+            Statistic::SigmaDeflection,
+            "rigid_reference",
+        ),
+        ("cep", Statistic::Cep, "own_rigid"),
+        ("sigma_deflection", Statistic::SigmaDeflection, "own_rigid"),
     ] {
         let mut d = d.clone();
         d.set_toml("design.objective", toml::Value::String(name.into()))
+            .unwrap();
+        d.set_toml("design.basis", toml::Value::String(basis.into()))
             .unwrap();
         let obj = launchopt::study::solve::objective_of(d.clone()).unwrap();
         for f in [5.0, 20.0] {

@@ -25,8 +25,11 @@ use crate::numerics::distribution::Distribution;
 pub enum WindTolerance {
     /// Each earth-frame component drawn on its own (x downrange at azimuth 0, y right, z down).
     PerAxis {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         x_mps: Option<Distribution>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         y_mps: Option<Distribution>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         z_mps: Option<Distribution>,
     },
     /// A horizontal wind of drawn speed from a uniformly distributed direction.
@@ -44,28 +47,41 @@ pub struct DispersionSpec {
     /// The run fails (non-zero exit) when more than this fraction of samples cannot fly.
     pub max_failure_fraction: f64,
     /// Per round: angular thrust misalignment magnitude, rad (direction uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thrust_misalignment_rad: Option<Distribution>,
     /// Per round: thrust-line offset from the axis at the thrust point, m (direction uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thrust_offset_m: Option<Distribution>,
     /// Per round: dynamic-imbalance angle of the principal axis, rad (direction uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dynamic_imbalance_rad: Option<Distribution>,
     /// Per round: lateral offset of the centre of mass, m (direction uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cg_offset_m: Option<Distribution>,
     /// Per round: the rocket's roll orientation in the launcher at ignition uniform in
     /// [0, 2π) — turns every body-fixed imperfection, including the problem's own.
     pub roll_at_ignition_uniform: bool,
     /// Per round: relative deviations (the scale is 1 + draw).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub impulse_scale: Option<Distribution>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub burn_time_scale: Option<Distribution>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drag_scale: Option<Distribution>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub normal_force_scale: Option<Distribution>,
     /// Per sample: aim errors, rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elevation_error_rad: Option<Distribution>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub azimuth_error_rad: Option<Distribution>,
     /// Per sample: relative deviation of every launcher natural frequency (scale 1 + draw).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub launcher_frequency_scale: Option<Distribution>,
     /// Per sample: relative deviation of every launcher damping ratio (scale 1 + draw).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub launcher_damping_scale: Option<Distribution>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<WindTolerance>,
     /// Per sample: any numeric problem key, drawn about its nominal value.
     pub keys: Vec<KeyTolerance>,

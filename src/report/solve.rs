@@ -28,6 +28,7 @@ struct SolveJson<'a> {
     objective: &'a str,
     robust: &'a str,
     result: &'a Result_,
+    #[serde(skip_serializing_if = "Option::is_none")]
     ideal_launch: Option<&'a IdealLaunch>,
     slices: &'a [Slice],
     #[serde(skip_serializing_if = "Option::is_none")]

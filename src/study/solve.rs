@@ -52,6 +52,7 @@ pub struct VariableReport {
     pub key: String,
     pub value: f64,
     /// The optimum lies on a bound of the range searched (a better design may lie beyond it).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub on_bound: Option<&'static str>,
     /// Where the objective stays within 10 % of the optimum, the others held at the optimum.
     #[serde(skip_serializing_if = "Option::is_none")]

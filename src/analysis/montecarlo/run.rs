@@ -87,7 +87,9 @@ pub struct MonteCarlo {
     nominal: Nominal,
 }
 
-/// The end point of a round in (range, deflection) about the launcher, along `azimuth`.
+/// The end point of a round in (range, deflection) about the launcher: range along the launch
+/// azimuth (measured from x_E towards y_E), deflection across it, positive to the right (the
+/// E frame's y turned by the azimuth; docs/design.md §3.1, §1.6).
 fn end_point(x: f64, y: f64, azimuth: f64) -> [f64; 2] {
     let (s, c) = azimuth.sin_cos();
     [c * x + s * y, -s * x + c * y]
@@ -345,5 +347,25 @@ impl MonteCarlo {
             })
             .collect();
         out.into_iter().map_while(|r| r).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::end_point;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Range along the azimuth, deflection to its right, in the z-down earth frame (x
+    /// downrange at azimuth 0, y to the right): a sign flip of either axis fails here.
+    #[test]
+    fn range_and_deflection_follow_the_azimuth() {
+        // Azimuth 0: range = x, deflection = y.
+        assert_eq!(end_point(100.0, 5.0, 0.0), [100.0, 5.0]);
+        // Azimuth 90° (firing towards +y): a point at +y is downrange; a point at +x lies to
+        // the left of the line of fire, so its deflection is negative.
+        let p = end_point(0.0, 100.0, FRAC_PI_2);
+        assert!((p[0] - 100.0).abs() < 1e-12 && p[1].abs() < 1e-12, "{p:?}");
+        let q = end_point(10.0, 0.0, FRAC_PI_2);
+        assert!(q[0].abs() < 1e-12 && (q[1] + 10.0).abs() < 1e-12, "{q:?}");
     }
 }
