@@ -183,6 +183,7 @@ fn chart(
         hlines: h,
         vlines: v,
         bands: Vec::new(),
+        markers: Vec::new(),
     }
 }
 

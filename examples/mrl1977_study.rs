@@ -474,6 +474,7 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     out.figure(
         &format!("{tag}_attitude.svg"),
@@ -493,6 +494,7 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     out.figure(
         &format!("{tag}_rate.svg"),
@@ -729,6 +731,7 @@ fn run() -> Res<()> {
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     out.figure(
         "nominal_6in_theta_per_firing.svg",
@@ -756,6 +759,7 @@ fn run() -> Res<()> {
         ],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     out.figure(
         "pod_frequency_6in.svg",
@@ -879,6 +883,7 @@ fn run() -> Res<()> {
             hlines: vec![],
             vlines: vec![],
             bands: Vec::new(),
+            markers: Vec::new(),
         };
         let tag = t.id.to_lowercase().replace('-', "");
         out.figure(

@@ -15,3 +15,4 @@ mod scenario;
 mod solve;
 mod solve_salvo;
 mod sweep_cli;
+mod trade;

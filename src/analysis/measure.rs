@@ -246,6 +246,17 @@ pub enum Dispersion {
 }
 
 impl Dispersion {
+    /// The SI unit of the measure: rad, rad/s, m or m².
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Dispersion::Deviation(m) => m.unit(),
+            Dispersion::Pattern(PatternMeasure::Impact) => "m",
+            Dispersion::Pattern(PatternMeasure::ExitRate) => "rad/s",
+            Dispersion::Pattern(_) => "rad",
+            Dispersion::MonteCarlo(s) => s.unit(),
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Dispersion::Deviation(m) => m.name(),

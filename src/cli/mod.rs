@@ -9,9 +9,12 @@ mod montecarlo;
 mod simulate;
 mod solve;
 mod sweep;
+mod trade;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
@@ -76,6 +79,49 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Two-variable trade study: the design objective (as `solve` scores it) on a grid of two
+    /// problem keys; trade.csv, a heat map of the ratio to the rigid reference with the
+    /// favourable region outlined, and Pareto fronts of dispersion against launcher stiffness
+    /// and maximum launcher deflection.
+    ///
+    /// Example: launchopt trade P.toml --x launcher.frequency_hz --from 1 --to 15 --step 0.25
+    /// --y launcher.inertia_kgm2 --from 20 --to 300 --step 20 --out trade/
+    Trade {
+        problem: PathBuf,
+        /// Dotted problem key of the x axis (its grid: the first --from/--to/--step).
+        #[arg(long)]
+        x: String,
+        /// Dotted problem key of the y axis (its grid: the second --from/--to/--step).
+        #[arg(long)]
+        y: String,
+        /// First value of the grid: give it twice, for --x then for --y.
+        #[arg(long, allow_negative_numbers = true, action = clap::ArgAction::Append)]
+        from: Vec<f64>,
+        /// Last value of the grid (inclusive): twice, for --x then for --y.
+        #[arg(long, allow_negative_numbers = true, action = clap::ArgAction::Append)]
+        to: Vec<f64>,
+        /// Grid spacing: twice, for --x then for --y.
+        #[arg(long, action = clap::ArgAction::Append)]
+        step: Vec<f64>,
+        /// The dispersion measure (default: the problem's design.objective, else the
+        /// direction-robust combined angular deviation of one rocket or the tube-exit attitude
+        /// of a salvo); any name `solve` takes.
+        #[arg(long)]
+        measure: Option<String>,
+        /// none, shortcut or sampled RMS over the imperfection direction (one rocket; default
+        /// the problem's design.robust, else shortcut).
+        #[arg(long)]
+        robust: Option<String>,
+        /// Write trade.csv, trade.json, trade.md, heatmap.svg and the Pareto fronts (CSV, SVG)
+        /// into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -273,6 +319,22 @@ pub fn load(problem: &std::path::Path, sets: &[String]) -> Result<Study, Failure
     Ok(Study::load(problem, &parse_sets(sets)?)?)
 }
 
+/// The Ctrl-C flag of a long run: the first Ctrl-C asks the run to stop at the next design or
+/// sample (it then reports what it has and exits 130); a second one exits at once with 130.
+/// Only one handler can be installed in a process; a later call gets a flag that stays false.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if s.swap(true, Ordering::SeqCst) {
+            eprintln!("interrupted twice: stopping now (nothing more is written)");
+            std::process::exit(130);
+        }
+        eprintln!("interrupted: stopping at the next design or sample (Ctrl-C again to quit now)");
+    });
+    stop
+}
+
 /// Run `f` on a rayon pool of `threads` workers (or the global pool).
 fn with_threads(
     threads: Option<usize>,
@@ -287,6 +349,22 @@ fn with_threads(
             .map_err(|e| Failure::runtime(format!("cannot start {n} threads: {e}")))?
             .install(f),
     }
+}
+
+/// The command line as typed (arguments quoted when they need it), with the program named
+/// `launchopt`.
+fn command_line() -> String {
+    let quote = |a: String| {
+        if a.is_empty() || a.contains(|c: char| c.is_whitespace() || "'\"$`\\".contains(c)) {
+            format!("'{}'", a.replace('\'', "'\\''"))
+        } else {
+            a
+        }
+    };
+    std::iter::once("launchopt".to_string())
+        .chain(std::env::args().skip(1).map(quote))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 pub fn run() -> ExitCode {
@@ -325,6 +403,33 @@ pub fn run() -> ExitCode {
             threads,
             set,
         } => with_threads(threads, || solve::run(&problem, out.as_deref(), seed, &set)),
+        Command::Trade {
+            problem,
+            x,
+            y,
+            from,
+            to,
+            step,
+            measure,
+            robust,
+            out,
+            threads,
+            set,
+        } => with_threads(threads, || {
+            trade::run(trade::Args {
+                problem: &problem,
+                x: &x,
+                y: &y,
+                from: &from,
+                to: &to,
+                step: &step,
+                measure: measure.as_deref(),
+                robust: robust.as_deref(),
+                out: out.as_deref(),
+                sets: &set,
+                command: command_line(),
+            })
+        }),
         Command::Linearize { problem, out, set } => linearize::run(&problem, out.as_deref(), &set),
         Command::Montecarlo {
             problem,

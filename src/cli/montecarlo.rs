@@ -2,12 +2,11 @@
 //! condition, from the problem's launcher and its rigid reference, with shards for a cluster.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{load, Failure};
+use super::{load, stop_flag, Failure};
 use crate::analysis::montecarlo::shard::{block, merge, ShardFile};
 use crate::analysis::montecarlo::{
     cep_ratio, Bootstrap, Interval, MonteCarlo, MonteCarloResult, SampleRecord,
@@ -51,14 +50,6 @@ fn progress_bar(n: usize) -> ProgressBar {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
-}
-
-fn stop_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let s = stop.clone();
-    // A second handler cannot be installed in the same process; the first one stays.
-    let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
-    stop
 }
 
 fn interval_text(i: &Option<Interval>) -> String {

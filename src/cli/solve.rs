@@ -1,8 +1,6 @@
 //! `launchopt solve`: optimise the launcher over the problem's `[design]` section.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -55,12 +53,7 @@ pub fn run(
     let objective = objective(&study)?;
 
     // Ctrl-C stops the search cleanly; the best design so far is reported and written.
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second handler cannot be installed in the same process (tests run solve once).
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    }
+    let stop = super::stop_flag();
     let bar = ProgressBar::new_spinner();
     bar.set_style(
         ProgressStyle::with_template(
@@ -105,7 +98,12 @@ pub fn run(
         );
     }
     if result.interrupted {
-        println!("interrupted: the best design found so far is reported");
+        return Err(Failure {
+            code: 130,
+            message:
+                "interrupted: the best design found so far is reported (and written with --out)"
+                    .into(),
+        });
     }
     // No design meets the constraints: the least-violating one was reported (and written);
     // say so and exit 3 (README, "Exit codes").
@@ -345,13 +343,7 @@ fn bound_note(at_min: bool, at_max: bool) -> &'static str {
 }
 
 fn unit(d: Dispersion) -> &'static str {
-    match d {
-        Dispersion::Deviation(m) => m.unit(),
-        Dispersion::Pattern(crate::analysis::measure::PatternMeasure::Impact) => "m",
-        Dispersion::Pattern(crate::analysis::measure::PatternMeasure::ExitRate) => "rad/s",
-        Dispersion::Pattern(_) => "rad",
-        Dispersion::MonteCarlo(s) => s.unit(),
-    }
+    d.unit()
 }
 
 /// A measure in the unit a designer reads: rad as mrad, rad/s as mrad/s.

@@ -15,6 +15,7 @@ pub(crate) mod basins;
 pub(crate) mod evaluator;
 pub(crate) mod global;
 pub(crate) mod local;
+pub mod pareto;
 pub(crate) mod polish;
 pub(crate) mod refine;
 pub mod sensitivity;

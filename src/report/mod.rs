@@ -8,6 +8,7 @@ pub mod montecarlo;
 pub mod plot;
 pub mod solve;
 pub mod sweep;
+pub mod trade;
 pub mod trajectory;
 
 use std::path::Path;

@@ -661,6 +661,7 @@ pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
             band("σ range 95 % interval", 1, |c| c.sigma_range_m),
             band("σ deflection 95 % interval", 2, |c| c.sigma_deflection_m),
         ],
+        markers: Vec::new(),
     }
 }
 
@@ -723,6 +724,7 @@ pub fn histogram_chart(result: &MonteCarloResult, records: &[SampleRecord], axis
         hlines: Vec::new(),
         vlines: Vec::new(),
         bands: Vec::new(),
+        markers: Vec::new(),
     }
 }
 

@@ -27,6 +27,8 @@ pub struct Chart {
     pub vlines: Vec<(String, f64)>,
     /// Shaded intervals (x, low, high), each in the colour of the data series it belongs to.
     pub bands: Vec<Band>,
+    /// Point series drawn as markers without lines (published data, every evaluated design).
+    pub markers: Vec<Series>,
 }
 
 /// A shaded interval around a data series (a confidence band).
@@ -131,6 +133,7 @@ pub fn svg(chart: &Chart) -> Result<String, ReportError> {
         chart
             .series
             .iter()
+            .chain(chart.markers.iter())
             .flat_map(|s| s.points.iter())
             .filter(|p| finite(p))
     };
@@ -216,13 +219,27 @@ fn draw(
                 Rectangle::new([(x, y - 5), (x + 18, y + 5)], color.mix(0.2).filled())
             });
     }
+    // Markers under the lines: a curve through scattered data stays visible.
+    for (k, s) in chart.markers.iter().enumerate() {
+        let color = PALETTE[(chart.series.len() + k) % PALETTE.len()];
+        let data: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        ctx.draw_series(
+            data.into_iter()
+                .map(move |p| Circle::new(p, 3, color.mix(0.8).filled())),
+        )?
+        .label(s.name.as_str())
+        .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+    }
+
     for (i, s) in chart.series.iter().enumerate() {
         let color = PALETTE[i % PALETTE.len()];
         let style = color.stroke_width(2);
         let data: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
         ctx.draw_series(LineSeries::new(data, style))?
             .label(s.name.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], color.filled()));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
+            });
     }
 
     let refs = chart
@@ -303,6 +320,7 @@ mod tests {
             hlines: vec![("rigid launcher".into(), 8e-4)],
             vlines: vec![("band centre".into(), 0.3)],
             bands: Vec::new(),
+            markers: Vec::new(),
         }
     }
 

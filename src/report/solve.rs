@@ -258,6 +258,7 @@ pub fn write_all(
         hlines: vec![("rigid = 1".into(), 1.0)],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     let mut files: Vec<(String, String)> = vec![("convergence.svg".to_string(), svg(&conv)?)];
     let _ = writeln!(md, "## Figures\n\n![convergence](convergence.svg)\n");
@@ -274,6 +275,7 @@ pub fn write_all(
             hlines: vec![("rigid = 1".into(), 1.0)],
             vlines: vec![("optimum".into(), r.best.x[i])],
             bands: Vec::new(),
+            markers: Vec::new(),
         };
         files.push((file.clone(), svg(&c)?));
         let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
@@ -511,6 +513,7 @@ fn salvo_figures(
             hlines: vec![],
             vlines: vec![],
             bands: Vec::new(),
+            markers: Vec::new(),
         };
         files.push((file.to_string(), svg(&c)?));
         let _ = writeln!(md, "![{title}]({file})\n");
@@ -550,6 +553,7 @@ fn flight_figures(
             hlines: vec![],
             vlines: vec![],
             bands: Vec::new(),
+            markers: Vec::new(),
         };
         files.push(("launcher.svg".to_string(), svg(&c)?));
         let _ = writeln!(md, "![launcher response](launcher.svg)\n");
@@ -601,6 +605,7 @@ fn flight_figures(
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
+        markers: Vec::new(),
     };
     files.push(("deviations.svg".to_string(), svg(&c)?));
     Ok(())

@@ -7,6 +7,7 @@ pub mod buildsheet;
 pub mod design;
 pub mod objective;
 pub mod solve;
+pub mod trade;
 
 use std::path::Path;
 

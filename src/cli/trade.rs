@@ -1,0 +1,176 @@
+//! `launchopt trade`: the design objective on a grid of two problem keys, with the heat map of
+//! the ratio to the rigid reference and the Pareto fronts (docs/design.md §1.7).
+
+use std::path::Path;
+use std::sync::atomic::Ordering;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::{load, stop_flag, Failure};
+use crate::analysis::direction::Robust;
+use crate::analysis::measure::{Dispersion, UnknownName};
+use crate::analysis::sweep::grid;
+use crate::report::montecarlo::write_dir;
+use crate::report::trade::{files, shown};
+use crate::study::buildsheet::sig;
+use crate::study::trade::{objective, trade, Trade, TradeAxis, TradeSettings};
+
+pub struct Args<'a> {
+    pub problem: &'a Path,
+    pub x: &'a str,
+    pub y: &'a str,
+    pub from: &'a [f64],
+    pub to: &'a [f64],
+    pub step: &'a [f64],
+    pub measure: Option<&'a str>,
+    pub robust: Option<&'a str>,
+    pub out: Option<&'a Path>,
+    pub sets: &'a [String],
+    /// The command line, for the report's "regenerate with".
+    pub command: String,
+}
+
+fn axis(key: &str, which: &str, k: usize, a: &Args<'_>) -> Result<TradeAxis, Failure> {
+    let need = |name: &str, v: &[f64]| {
+        if v.len() != 2 {
+            Err(Failure::input(format!(
+                "--{name}: given {} time(s); give it twice, first for --x, then for --y (e.g. --x K --from 1 --to 9 --step 1 --y L --from 10 --to 50 --step 10)",
+                v.len()
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    need("from", a.from)?;
+    need("to", a.to)?;
+    need("step", a.step)?;
+    let values = grid(a.from[k], a.to[k], a.step[k])
+        .map_err(|e| Failure::input(format!("{which} {key}: {e}")))?;
+    Ok(TradeAxis {
+        key: key.to_string(),
+        values,
+    })
+}
+
+pub fn run(a: Args<'_>) -> Result<(), Failure> {
+    if let Some(out) = a.out {
+        if out == a.problem || out.join("trade.csv") == a.problem {
+            return Err(Failure::input(format!(
+                "--out {}: is the problem file's path",
+                out.display()
+            )));
+        }
+    }
+    let study = load(a.problem, a.sets)?;
+    let x = axis(a.x, "--x", 0, &a)?;
+    let y = axis(a.y, "--y", 1, &a)?;
+    let settings = TradeSettings {
+        objective: a
+            .measure
+            .map(|m| {
+                m.parse::<Dispersion>()
+                    .map_err(|e: UnknownName| Failure::input(format!("--measure {}", e.0)))
+            })
+            .transpose()?,
+        robust: a
+            .robust
+            .map(|r| {
+                r.parse::<Robust>()
+                    .map_err(|e: UnknownName| Failure::input(format!("--robust {}", e.0)))
+            })
+            .transpose()?,
+    };
+    let obj = objective(&study, &x, &y, &settings)?;
+    let n = x.values.len() * y.values.len();
+    let stop = stop_flag();
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {elapsed_precise} (eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let t = trade(&obj, x, y, &stop, &|| bar.inc(1));
+    bar.finish_and_clear();
+    if t.interrupted || stop.load(Ordering::Relaxed) {
+        let done = t
+            .points
+            .iter()
+            .filter(|p| p.failure.as_deref() != Some("interrupted"))
+            .count();
+        return Err(Failure {
+            code: 130,
+            message: format!("interrupted after {done} of {n} designs: nothing written"),
+        });
+    }
+    if let Some(dir) = a.out {
+        let set = files(&t, &a.command)?;
+        for p in write_dir(dir, set)? {
+            println!("wrote {}", p.display());
+        }
+    }
+    print_summary(study.name(), &t);
+    if t.points.iter().all(|p| p.failure.is_some()) {
+        return Err(Failure::runtime(format!(
+            "no design of the grid could be evaluated (first: {})",
+            t.points
+                .first()
+                .and_then(|p| p.failure.clone())
+                .unwrap_or_default()
+        )));
+    }
+    Ok(())
+}
+
+fn print_summary(name: &str, t: &Trade) {
+    let (scale, shown) = shown(t.objective.unit());
+    println!(
+        "{name}: trade of {} ({} values) × {} ({} values), {} designs",
+        t.x.key,
+        t.x.values.len(),
+        t.y.key,
+        t.y.values.len(),
+        t.points.len()
+    );
+    println!(
+        "  objective {} (robust: {}), rigid reference {} {shown}",
+        t.objective.name(),
+        t.robust.name(),
+        sig(t.reference.measure * scale, 4)
+    );
+    let (failed, favourable) = (t.failed(), t.favourable());
+    println!(
+        "  favourable (ratio < 1): {favourable} of {} designs; failed: {failed}",
+        t.points.len()
+    );
+    if let Some(b) = t.best {
+        let p = &t.points[b];
+        println!(
+            "  best: {} = {}, {} = {}: {} {shown}, ratio {}{}",
+            t.x.key,
+            sig(p.x, 4),
+            t.y.key,
+            sig(p.y, 4),
+            p.measure.map_or("—".into(), |m| sig(m * scale, 4)),
+            p.ratio.map_or("—".into(), |r| sig(r, 3)),
+            if p.feasible {
+                ""
+            } else {
+                " (no design meets the constraints)"
+            }
+        );
+        if let Some(d) = &p.deviation {
+            println!(
+                "        Δψ_w {} mrad, Δγ {} mrad at the file's imperfection direction",
+                sig(d.d_psi_w_rad * 1e3, 4),
+                sig(d.d_gamma_rad * 1e3, 4)
+            );
+        }
+    }
+    println!(
+        "  Pareto fronts: {} designs against stiffness, {} against launcher deflection",
+        t.pareto_stiffness.len(),
+        t.pareto_deflection.len()
+    );
+    if let Some(f) = t.points.iter().find_map(|p| p.failure.as_ref()) {
+        eprintln!("warning: {failed} design(s) could not be evaluated (first: {f})");
+    }
+}
