@@ -461,3 +461,86 @@ fn the_build_sheet_builds_the_optimum() {
         eog.spin_hz
     );
 }
+
+/// A stop during the global sample (one parallel batch) ends it after the designs already
+/// running: the designs finished are the sample, and the best of them is reported.
+#[test]
+fn a_stop_inside_the_global_sample_cuts_the_batch_short() {
+    struct StopInBatch<'a>(&'a AtomicBool, usize);
+    impl SolveObserver for StopInBatch<'_> {
+        fn batch_progress(&self, done: usize, _batch: usize) {
+            if done >= self.1 {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+    let stop = AtomicBool::new(false);
+    let obj = objective_of(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    let samples = obj.spec().search.samples;
+    let r = launchopt::study::solve::solve(&obj, &StopInBatch(&stop, 5), &stop, false)
+        .map(|r| r.result)
+        .expect("a result despite the stop");
+    assert!(r.interrupted);
+    // At most one design per worker thread was already running when the flag was set.
+    let threads = rayon::current_num_threads();
+    assert!(
+        r.evaluations < 5 + threads + 1 && r.evaluations < samples,
+        "{} evaluations of a {samples}-design sample",
+        r.evaluations
+    );
+    assert!(r.best.value.is_finite());
+}
+
+/// Ctrl-C (SIGINT) during a long global sample: `solve` reports the best so far and exits 130
+/// within a second.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_during_the_global_sample_returns_within_a_second() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let bin = assert_cmd::cargo::cargo_bin("launchopt");
+    // 4096 designs of ~2 ms each: several seconds of global sample on any machine.
+    let mut child = std::process::Command::new(bin)
+        .args([
+            "solve",
+            "problems/cochran1980_solve_frequency.toml",
+            "--set",
+            "design.samples=4096",
+            "--threads",
+            "2",
+            "--out",
+        ])
+        .arg(dir.path().join("out"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the signal"
+    );
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let sent = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            sent.elapsed() < Duration::from_secs(10),
+            "no exit 10 s after Ctrl-C"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let took = sent.elapsed();
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(status.code(), Some(130), "{stdout}\n{stderr}");
+    assert!(took < Duration::from_secs(1), "exit {took:?} after Ctrl-C");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(stdout.contains("best"), "{stdout}");
+    assert!(dir.path().join("out").join("solve.json").exists());
+}

@@ -229,6 +229,16 @@ impl Failure {
 
 impl From<StudyError> for Failure {
     fn from(e: StudyError) -> Self {
+        if matches!(
+            e,
+            StudyError::Optimize(crate::optimize::OptimizeError::Interrupted)
+        ) {
+            return Failure {
+                code: 130,
+                message: "interrupted before any design could be evaluated: nothing to report"
+                    .into(),
+            };
+        }
         Failure::of(e.kind(), e.to_string())
     }
 }

@@ -65,29 +65,38 @@ impl<'a, O: DesignObjective> Evaluator<'a, O> {
     }
 
     /// Evaluate a batch in parallel; results in input order. Logging happens afterwards in input
-    /// order, so the history does not depend on which thread finished first.
+    /// order, so the history does not depend on which thread finished first. A stop request is
+    /// seen before every design starts: the designs finished are logged (so the best so far
+    /// counts them) and the batch returns `Interrupted` — a stop takes one design's time, not a
+    /// batch's.
     pub fn batch(&self, xs: &[Vec<f64>]) -> Result<Vec<Evaluated<O::Details>>, OptimizeError> {
         if self.stopped() {
             return Err(OptimizeError::Interrupted);
         }
         let snapped: Vec<Vec<f64>> = xs.iter().map(|x| self.snap(x)).collect();
         let done = std::sync::atomic::AtomicUsize::new(0);
-        let results: Vec<(Evaluated<O::Details>, bool)> = snapped
+        let results: Vec<Option<(Evaluated<O::Details>, bool)>> = snapped
             .par_iter()
             .map(|x| {
                 let r = match self.cached(x) {
                     Some(e) => (e, false),
+                    None if self.stopped() => return None,
                     None => (self.fresh(x), true),
                 };
                 if snapped.len() > 1 {
                     let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                     self.observer.batch_progress(k, snapped.len());
                 }
-                r
+                Some(r)
             })
             .collect();
         let mut out = Vec::with_capacity(results.len());
-        for (e, fresh) in results {
+        let mut cut = false;
+        for r in results {
+            let Some((e, fresh)) = r else {
+                cut = true;
+                continue;
+            };
             if fresh {
                 let mut cache = self
                     .cache
@@ -108,6 +117,9 @@ impl<'a, O: DesignObjective> Evaluator<'a, O> {
                 }
             }
             out.push(e);
+        }
+        if cut {
+            return Err(OptimizeError::Interrupted);
         }
         Ok(out)
     }

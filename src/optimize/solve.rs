@@ -46,10 +46,14 @@ pub fn solve<O: DesignObjective>(
     observer.stage("global sample");
     let samples = match global_sample(&ev, settings) {
         Ok(s) => s,
+        // Stopped during the global sample: the designs it finished are the sample (the
+        // stages after it see the stop and return at once), unless none could be evaluated.
         Err(OptimizeError::Interrupted) => {
-            return Err(OptimizeError::Settings(
-                "interrupted before the first evaluations finished".into(),
-            ))
+            let done = ev.log()?;
+            if done.iter().all(|e| e.failure.is_some()) {
+                return Err(OptimizeError::Interrupted);
+            }
+            done
         }
         Err(e) => return Err(e),
     };
@@ -277,9 +281,9 @@ mod tests {
     }
 
     #[test]
-    fn stopped_before_the_sample_is_an_error() {
+    fn stopped_before_the_sample_is_an_interruption_with_nothing_to_report() {
         let stop = AtomicBool::new(true);
         let e = solve(&branin(), &settings(1, 16, 50), vec![], &Silent, &stop);
-        assert!(matches!(e, Err(OptimizeError::Settings(_))), "{e:?}");
+        assert!(matches!(e, Err(OptimizeError::Interrupted)), "{e:?}");
     }
 }
