@@ -311,7 +311,7 @@ fn run() -> Res<()> {
     let _ = writeln!(
         md,
         "| nominal range at t = 2.9 s | 2133 m | {:.0} m | same |",
-        nominal_range.range_m
+        nominal_range.range_along_azimuth_m
     );
     let _ = writeln!(
         md,
@@ -711,7 +711,7 @@ fn run() -> Res<()> {
     let _ = writeln!(md, "\n**Bound on a high band.** Over every variant above, the smallest combined-deviation ratio √(Δγ² + Δψ_w²)/rigid anywhere in 30–40 Hz is **{high_bound:.3}** ({high_bound_at}). (With the pitch axis alone |Δψ_w| dips to 0.97 near 40 Hz, but only because the deviation moves into γ.) No variant of the reconstructed system has a favourable band inside 32–40 Hz; `tests/cochran1980.rs` pins this bound for the closest configuration.\n");
 
     let _ = writeln!(md, "## Conclusions\n");
-    let _ = writeln!(md, "- The simulator reproduces the published rigid-launcher deviation (Δψ_w {:.2}e-3 vs 32.44e-3 rad), the nominal range ({:.0} m vs 2133 m) and the tip-off rigid ΔZ ({:.1} m vs −34.14 m).", rigid.d_psi_w_rad * 1e3, nominal_range.range_m, tip_rigid.d_z_m);
+    let _ = writeln!(md, "- The simulator reproduces the published rigid-launcher deviation (Δψ_w {:.2}e-3 vs 32.44e-3 rad), the nominal range ({:.0} m vs 2133 m) and the tip-off rigid ΔZ ({:.1} m vs −34.14 m).", rigid.d_psi_w_rad * 1e3, nominal_range.range_along_azimuth_m, tip_rigid.d_z_m);
     let _ = writeln!(md, "- With the unloaded frequency of docs/design.md §3 the response has a single favourable band near {} Hz (Δψ_w through zero at {:.1} Hz) and is detrimental at 5 Hz and 36 Hz: the launcher over-corrects at low frequency (at 5 Hz its contribution is about three times the rocket-only deviation, see the mechanism table) and adds rate at 20–40 Hz.", sb.low_best.map(|x| x.0).unwrap_or(f64::NAN).max(sb.zero_crossings.first().copied().unwrap_or(f64::NAN)).round(), sb.zero_crossings.first().copied().unwrap_or(f64::NAN));
     let _ = writeln!(md, "- Reading Cochran's frequency as that of the *loaded* launcher (launcher + rocket at ignition, I = I_L + I_T + m d² = 6.4 I_L) is the closest configuration: the low band falls at {} with a detrimental region at 8–15 Hz (ratio {:.2} at 10 Hz), as published (5–6 Hz favourable, 10 Hz \"bad\"). The same reading scales the bundled response's features by √(I_L/I) = 0.40: its favourable band near 13 Hz and its detrimental peak near 25 Hz map to 5 Hz and 10 Hz.", sc.bands, sc.ratio_at.get(&10).copied().unwrap_or(f64::NAN));
     let sim36 = sim_at(&closest, 36.0)?;

@@ -12,7 +12,7 @@ fn main() {
     let t0 = std::time::Instant::now();
     let mut x = 0.0;
     for _ in 0..n {
-        x += sim.run(false).expect("flies").summary.range_m;
+        x += sim.run(false).expect("flies").summary.range_along_azimuth_m;
     }
     let dt = t0.elapsed().as_secs_f64() / n as f64;
     println!("{:.1} us per trajectory (checksum {x:.3})", dt * 1e6);

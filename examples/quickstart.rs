@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", study.name());
     println!(
         "  end of guidance at {:.4} s, {:.2} m/s, {:.3} Hz spin; range {:.1} m at {:.2} s",
-        s.eog.t_s, s.eog.speed_mps, s.eog.spin_hz, s.range_m, s.end.t_s
+        s.eog.t_s, s.eog.speed_mps, s.eog.spin_hz, s.range_along_azimuth_m, s.end.t_s
     );
     let compliant = deviation(&sim)?;
     let rigid = deviation(&sim.rigid())?;

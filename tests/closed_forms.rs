@@ -332,3 +332,56 @@ fn ground_miss_measures_match_the_vacuum_ballistic_closed_form() {
         assert_abs_diff_eq!(m.value(&dev), want, epsilon = tol);
     }
 }
+
+/// The simulate summary's apogee, impact and free-flight maxima against the vacuum ballistic
+/// closed form from the burnout state: t_top = t_bo + ḣ_bo/g, h_top = h_bo + ḣ_bo²/(2g); the
+/// impact speed √(V_bo² + 2 g h_bo) at angle atan(√(ḣ_bo² + 2 g h_bo) / V_h); the largest speed
+/// and Mach at impact in vacuum after burnout (gravity speeds the fall beyond the burnout
+/// speed), the largest dynamic pressure ≈ 0 (ρ = 1e-12).
+#[test]
+fn simulate_summary_apogee_and_impact_match_the_vacuum_ballistic_closed_form() {
+    use launchopt::problem::ProblemDoc;
+    let mut d = ProblemDoc::load(std::path::Path::new(
+        "problems/cochran1980_nontipoff_loaded.toml",
+    ))
+    .unwrap();
+    d.set("environment.density_kgm3", 1e-12).unwrap();
+    d.set("launch.elevation_deg", 45.0).unwrap();
+    d.set_toml("end.condition", toml::Value::String("impact".into()))
+        .unwrap();
+    d.set("end.max_time_s", 300.0).unwrap();
+    d.set("integrator.rtol", 1e-10).unwrap();
+    d.set("integrator.atol", 1e-10).unwrap();
+    let p = d.validate().unwrap();
+    let ground = p.scenario.env.pivot_height_m;
+    let g = 9.80665;
+    let sim = Simulator::new(p.scenario).unwrap();
+    let s = sim.run(false).unwrap().summary;
+    assert_eq!(s.burnout_state_at, "burnout");
+    let b = &s.burnout;
+    let (h_bo, climb) = (ground - b.z_m, -b.vz_mps);
+    let apogee = s.flight.apogee.expect("an apogee");
+    assert_abs_diff_eq!(apogee.t_s, b.t_s + climb / g, epsilon = 1e-6);
+    assert_abs_diff_eq!(
+        apogee.altitude_m,
+        h_bo + climb * climb / (2.0 * g),
+        epsilon = 1e-4
+    );
+    assert_eq!(s.flight.max_altitude_m, apogee.altitude_m);
+    let impact = s.impact.expect("an impact end");
+    let v_h = b.vx_mps.hypot(b.vy_mps);
+    let v_down = (climb * climb + 2.0 * g * h_bo).sqrt();
+    assert_abs_diff_eq!(impact.speed_mps, v_h.hypot(v_down), epsilon = 1e-4);
+    assert_abs_diff_eq!(impact.angle_rad, v_down.atan2(v_h), epsilon = 1e-7);
+    assert_abs_diff_eq!(impact.t_s, b.t_s + (climb + v_down) / g, epsilon = 1e-6);
+    assert_abs_diff_eq!(s.flight.max_speed_mps, impact.speed_mps, epsilon = 1e-9);
+    assert_abs_diff_eq!(s.flight.max_speed_t_s, impact.t_s, epsilon = 1e-9);
+    assert!(s.flight.max_dynamic_pressure_pa < 1e-5);
+    // Range along the azimuth (0° here) equals x; the distance from the launch point adds y.
+    assert_eq!(s.range_along_azimuth_m, s.end.x_m);
+    assert_abs_diff_eq!(
+        s.distance_from_launch_m,
+        s.end.x_m.hypot(s.end.y_m),
+        epsilon = 1e-9
+    );
+}

@@ -193,8 +193,37 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
         "    psi_w {:.6e} rad   gamma {:.6e} rad",
         n.psi_w_rad, n.gamma_rad
     );
+    if let Some(i) = &s.impact {
+        println!(
+            "  impact                t = {:.4} s   speed {:.2} m/s   angle {:.3}° below the horizontal",
+            i.t_s,
+            i.speed_mps,
+            i.angle_rad.to_degrees()
+        );
+    }
     println!(
-        "  range {:.2} m   ({} steps, {} rhs evaluations)",
-        s.range_m, s.steps, s.rhs_evals
+        "  range along the azimuth {:.2} m   distance from the launch point {:.2} m (horizontal)",
+        s.range_along_azimuth_m, s.distance_from_launch_m
     );
+    let f = &s.flight;
+    match &f.apogee {
+        Some(a) => println!(
+            "  apogee                t = {:.4} s   altitude {:.3} m",
+            a.t_s, a.altitude_m
+        ),
+        None => println!(
+            "  no apogee in free flight; highest point {:.2} m at t = {:.4} s",
+            f.max_altitude_m, f.max_altitude_t_s
+        ),
+    }
+    println!(
+        "  free flight maxima    speed {:.2} m/s (t = {:.3} s)   Mach {:.3} (t = {:.3} s)   q {:.4} kPa (t = {:.3} s)",
+        f.max_speed_mps,
+        f.max_speed_t_s,
+        f.max_mach,
+        f.max_mach_t_s,
+        f.max_dynamic_pressure_pa * 1e-3,
+        f.max_dynamic_pressure_t_s
+    );
+    println!("  ({} steps, {} rhs evaluations)", s.steps, s.rhs_evals);
 }

@@ -33,6 +33,9 @@ pub fn to_csv(tr: &Trajectory) -> Result<String, ReportError> {
         "q_radps",
         "r_radps",
         "mass_kg",
+        "alpha_total_rad",
+        "mach",
+        "dynamic_pressure_pa",
         "travel_m",
     ]
     .iter()
@@ -57,6 +60,9 @@ pub fn to_csv(tr: &Trajectory) -> Result<String, ReportError> {
             s.q_radps,
             s.r_radps,
             s.mass_kg,
+            s.alpha_total_rad,
+            s.mach,
+            s.dynamic_pressure_pa,
         ] {
             row.push(format!("{v:e}"));
         }

@@ -72,8 +72,8 @@ impl FlightPlan<'_> {
             }
             _ => self.max_time_s,
         };
-        let rocket = self.rocket;
-        let mut observer = |t: f64, y: &FlightState| rec.flight(rocket, t, y);
+        let (rocket, env) = (self.rocket, self.env);
+        let mut observer = |t: f64, y: &FlightState| rec.flight(rocket, env, t, y);
         let mut y = y0;
         let mut t = eog.t;
 

@@ -13,6 +13,7 @@ use super::chain::{Chain, ChainState, RocketPose, MAX_JOINTS};
 use super::free_flight::{self, FlightState};
 use super::rail::ResolvedRail;
 use super::Phase;
+use crate::model::environment::Environment;
 use crate::model::rocket::Rocket;
 use crate::numerics::frames::euler_321;
 
@@ -76,13 +77,92 @@ pub struct Summary {
     pub burnout: PointSummary,
     pub burnout_state_at: &'static str,
     pub end: PointSummary,
-    /// Downrange distance of the centre of mass at the end (along the launch azimuth), m.
-    pub range_m: f64,
+    /// Distance of the centre of mass at the end along the launch azimuth (downrange), m.
+    pub range_along_azimuth_m: f64,
+    /// Horizontal distance of the centre of mass at the end from the launch point (the pivot
+    /// O), in any direction, m.
+    pub distance_from_launch_m: f64,
+    /// At impact (end.condition = "impact"): its time, speed and angle below the horizontal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impact: Option<ImpactSummary>,
+    /// Extremes of the free flight.
+    pub flight: FlightExtremes,
     pub rail: RailSummary,
     pub steps: usize,
     pub rhs_evals: usize,
     /// Largest launcher excursions during the contact phases (at the integrator's accepted steps).
     pub contact: ContactExtremes,
+}
+
+/// The impact point's time, speed and angle.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct ImpactSummary {
+    pub t_s: f64,
+    pub speed_mps: f64,
+    /// Angle of the velocity below the horizontal (−γ of the end point), rad.
+    pub angle_rad: f64,
+}
+
+/// Extremes of the free flight, from the integrator's accepted steps. The apogee is located
+/// between the two steps where the vertical velocity changes sign, on the cubic Hermite
+/// interpolant of the height and its rate (fourth-order accurate in the step); absent when the
+/// rocket never stops climbing (or never climbs) in free flight.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct FlightExtremes {
+    /// Highest point above the ground plane over the free flight (its start when the rocket
+    /// only descends), m, and when.
+    pub max_altitude_m: f64,
+    pub max_altitude_t_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub apogee: Option<Apogee>,
+    pub max_speed_mps: f64,
+    pub max_speed_t_s: f64,
+    /// Largest Mach number (air-relative speed over the local speed of sound).
+    pub max_mach: f64,
+    pub max_mach_t_s: f64,
+    /// Largest dynamic pressure ½ρV² (air-relative), Pa.
+    pub max_dynamic_pressure_pa: f64,
+    pub max_dynamic_pressure_t_s: f64,
+}
+
+/// The top of the trajectory: vertical velocity zero.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Apogee {
+    pub t_s: f64,
+    pub altitude_m: f64,
+}
+
+/// Air data of a body at one instant: total angle of attack (between the body axis and the
+/// air-relative velocity), Mach number and dynamic pressure.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AirData {
+    pub alpha_total_rad: f64,
+    pub mach: f64,
+    pub dynamic_pressure_pa: f64,
+    pub altitude_m: f64,
+}
+
+/// Air data at earth-frame position `r`, velocity `v`, attitude `rot` (body → E).
+pub fn air_data(
+    env: &Environment,
+    r: &Vector3<f64>,
+    v: &Vector3<f64>,
+    rot: &Matrix3<f64>,
+) -> AirData {
+    let air = env.air_at(r);
+    let v_air = v - env.wind_mps;
+    let speed = v_air.norm();
+    let axial = (rot.transpose() * v_air).x;
+    AirData {
+        alpha_total_rad: if speed > 0.0 {
+            (axial / speed).clamp(-1.0, 1.0).acos()
+        } else {
+            0.0
+        },
+        mach: speed / air.speed_of_sound_mps,
+        dynamic_pressure_pa: 0.5 * air.density_kgm3 * speed * speed,
+        altitude_m: env.altitude(r),
+    }
 }
 
 /// Largest excursions while the rocket is on the launcher (design constraints).
@@ -115,7 +195,13 @@ pub struct Sample {
     pub q_radps: f64,
     pub r_radps: f64,
     pub mass_kg: f64,
+    /// Total angle of attack (body axis to air-relative velocity), rad; Mach number; dynamic
+    /// pressure ½ρV², Pa.
+    pub alpha_total_rad: f64,
+    pub mach: f64,
+    pub dynamic_pressure_pa: f64,
     /// Rail travel (contact phases only), m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub travel_m: Option<f64>,
     /// Launcher joint angles (rad) and rates (rad/s) during contact, keyed `<joint>_rad` and
     /// `<joint>_rate_radps`; absent in free flight.
@@ -248,6 +334,47 @@ pub(crate) struct Recorder {
     on: bool,
     pub(crate) samples: Vec<Sample>,
     pub(crate) extremes: ContactExtremes,
+    pub(crate) flight: FlightExtremes,
+    /// The previous accepted free-flight step: time, height above the ground, its rate.
+    last: Option<(f64, f64, f64)>,
+}
+
+/// The time in [t0, t1] where the cubic Hermite interpolant of a height h (with rates ḣ0 ≥ 0 ≥
+/// ḣ1 at the ends) has zero rate, and the height there.
+fn hermite_top(t0: f64, h0: f64, d0: f64, t1: f64, h1: f64, d1: f64) -> (f64, f64) {
+    let dt = t1 - t0;
+    if dt <= 0.0 {
+        return (t1, h1);
+    }
+    // h(s) = H00 h0 + H10 dt d0 + H01 h1 + H11 dt d1, s ∈ [0, 1]; h'(s)/dt is quadratic in s:
+    // a s² + b s + c with the coefficients below.
+    let (m0, m1) = (dt * d0, dt * d1);
+    let a = 6.0 * h0 + 3.0 * m0 - 6.0 * h1 + 3.0 * m1;
+    let b = -6.0 * h0 - 4.0 * m0 + 6.0 * h1 - 2.0 * m1;
+    let c = m0;
+    let root = if a.abs() < 1e-12 * (b.abs() + c.abs()).max(f64::MIN_POSITIVE) {
+        if b != 0.0 {
+            -c / b
+        } else {
+            0.0
+        }
+    } else {
+        let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
+        let r1 = (-b - disc) / (2.0 * a);
+        let r2 = (-b + disc) / (2.0 * a);
+        if (0.0..=1.0).contains(&r1) {
+            r1
+        } else {
+            r2
+        }
+    };
+    let s = root.clamp(0.0, 1.0);
+    let (s2, s3) = (s * s, s * s * s);
+    let h = (2.0 * s3 - 3.0 * s2 + 1.0) * h0
+        + (s3 - 2.0 * s2 + s) * m0
+        + (-2.0 * s3 + 3.0 * s2) * h1
+        + (s3 - s2) * m1;
+    (t0 + s * dt, h)
 }
 
 impl Recorder {
@@ -256,12 +383,62 @@ impl Recorder {
             on,
             samples: Vec::new(),
             extremes: ContactExtremes::default(),
+            flight: FlightExtremes::default(),
+            last: None,
         }
+    }
+
+    /// Keep the free flight's extremes (every run: the summary reports them).
+    fn track(&mut self, t: f64, air: &AirData, speed: f64, climb: f64) {
+        let f = &mut self.flight;
+        let h = air.altitude_m;
+        match self.last {
+            None => {
+                *f = FlightExtremes {
+                    max_altitude_m: h,
+                    max_altitude_t_s: t,
+                    apogee: None,
+                    max_speed_mps: speed,
+                    max_speed_t_s: t,
+                    max_mach: air.mach,
+                    max_mach_t_s: t,
+                    max_dynamic_pressure_pa: air.dynamic_pressure_pa,
+                    max_dynamic_pressure_t_s: t,
+                }
+            }
+            Some((t0, h0, d0)) => {
+                if h > f.max_altitude_m {
+                    (f.max_altitude_m, f.max_altitude_t_s) = (h, t);
+                }
+                if d0 > 0.0 && climb <= 0.0 && f.apogee.is_none() {
+                    let (ta, ha) = hermite_top(t0, h0, d0, t, h, climb);
+                    f.apogee = Some(Apogee {
+                        t_s: ta,
+                        altitude_m: ha,
+                    });
+                    if ha > f.max_altitude_m {
+                        (f.max_altitude_m, f.max_altitude_t_s) = (ha, ta);
+                    }
+                }
+                if speed > f.max_speed_mps {
+                    (f.max_speed_mps, f.max_speed_t_s) = (speed, t);
+                }
+                if air.mach > f.max_mach {
+                    (f.max_mach, f.max_mach_t_s) = (air.mach, t);
+                }
+                if air.dynamic_pressure_pa > f.max_dynamic_pressure_pa {
+                    (f.max_dynamic_pressure_pa, f.max_dynamic_pressure_t_s) =
+                        (air.dynamic_pressure_pa, t);
+                }
+            }
+        }
+        self.last = Some((t, h, climb));
     }
 
     pub(crate) fn contact(
         &mut self,
         rocket: &Rocket,
+        env: &Environment,
         chain: &Chain,
         phase: Phase,
         t: f64,
@@ -287,6 +464,7 @@ impl Recorder {
         let pose = chain.rocket_pose(&kin, rocket, ms.cg_from_nose);
         let wb = pose.rot.transpose() * pose.omega;
         let e = euler_321(&pose.rot);
+        let ad = air_data(env, &pose.cm, &pose.velocity, &pose.rot);
         let mut launcher = BTreeMap::new();
         for j in 0..n_launcher {
             let name = chain.joints[j].name;
@@ -316,12 +494,19 @@ impl Recorder {
             q_radps: wb.y,
             r_radps: wb.z,
             mass_kg: ms.mass,
+            alpha_total_rad: ad.alpha_total_rad,
+            mach: ad.mach,
+            dynamic_pressure_pa: ad.dynamic_pressure_pa,
             travel_m: Some(y[chain.screw]),
             launcher,
         });
     }
 
-    pub(crate) fn flight(&mut self, rocket: &Rocket, t: f64, y: &FlightState) {
+    pub(crate) fn flight(&mut self, rocket: &Rocket, env: &Environment, t: f64, y: &FlightState) {
+        let v = free_flight::view(y);
+        let ad = air_data(env, &v.r, &v.v, &v.rot);
+        // Height rate: z is down, the ground plane level.
+        self.track(t, &ad, v.v.norm(), -v.v.z);
         if !self.on {
             return;
         }
@@ -343,6 +528,9 @@ impl Recorder {
             q_radps: p.body_rate_radps[1],
             r_radps: p.body_rate_radps[2],
             mass_kg: p.mass_kg,
+            alpha_total_rad: ad.alpha_total_rad,
+            mach: ad.mach,
+            dynamic_pressure_pa: ad.dynamic_pressure_pa,
             travel_m: None,
             launcher: BTreeMap::new(),
         });

@@ -14,7 +14,8 @@ use super::flight::{FlightEnd, FlightPlan, Muzzle};
 use super::free_flight;
 use super::impingement::exhaust_loads;
 use super::record::{
-    eog_summary, Attitude, EogState, EogSummary, RailSummary, Recorder, Summary, Trajectory,
+    eog_summary, Attitude, EogState, EogSummary, ImpactSummary, RailSummary, Recorder, Summary,
+    Trajectory,
 };
 use super::simulator::Simulator;
 use super::strip::detrend;
@@ -248,7 +249,7 @@ impl<'a> RippleRun<'a> {
         let end = sim
             .contact_run(&chain, rocket, &loads)
             .fly(y0, &mut |phase, tt, yy| {
-                rec.contact(rocket, &chain, phase, tt, yy);
+                rec.contact(rocket, &sim.scenario().env, &chain, phase, tt, yy);
                 if record {
                     samples.push((t_ign + tt, *yy));
                 }
@@ -352,7 +353,14 @@ impl<'a> RippleRun<'a> {
             burnout_time_s: rocket.thrust.burnout_time(),
             burnout: flight.burnout,
             burnout_state_at: flight.burnout_state_at,
-            range_m: caz * flight.end.x_m + saz * flight.end.y_m,
+            range_along_azimuth_m: caz * flight.end.x_m + saz * flight.end.y_m,
+            distance_from_launch_m: flight.end.x_m.hypot(flight.end.y_m),
+            impact: (s.end == EndCondition::Impact).then_some(ImpactSummary {
+                t_s: flight.end.t_s,
+                speed_mps: flight.end.speed_mps,
+                angle_rad: -flight.end.gamma_rad,
+            }),
+            flight: c.rec.flight,
             end: flight.end,
             rail: RailSummary {
                 lead_rad_per_m: sim.rail.lead_rad_per_m,

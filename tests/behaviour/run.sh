@@ -7,10 +7,12 @@
 # Each line of commands.txt is: <output name> <launchopt arguments...>; the literal OUT in the
 # arguments is replaced by the output path (a file, or a directory for solve).
 #
-# The records are the pre-refactor program's output, except the solve_*.json files: re-recorded
+# The records were the pre-refactor program's output. The solve_*.json files were re-recorded
 # when the default design basis became the fixed rigid reference (solve_all's variables move
-# the rigid launcher) and the slices came to span each variable's whole range (issue 12); the
-# simulate, sweep and linearize records are still the pre-refactor ones.
+# the rigid launcher) and the slices came to span each variable's whole range (issue 12). All
+# files were re-recorded when the simulate summary gained its apogee, impact and free-flight
+# maxima (and `range_m` became `range_along_azimuth_m`): `compare` against the previous records
+# then found 0 numbers differing in every file, only the new and renamed fields.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 top="$(cd "$here/../.." && pwd)"
