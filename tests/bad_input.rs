@@ -820,7 +820,7 @@ fn cases() -> Vec<Case> {
         args_case(
             "--set an array key",
             &["--set", "launcher.free_axes=1"],
-            &["launcher.free_axes", "is an array, not a number"],
+            &["launcher.free_axes", "expected a sequence"],
         ),
         args_case(
             "--set a table",

@@ -503,3 +503,49 @@ fn rk4_cross_check_of_the_full_trajectory() {
     assert!(dr < 1e-3, "end positions differ by {dr} m");
     assert_abs_diff_eq!(a.end.psi_w_rad, b.end.psi_w_rad, epsilon = 1e-6);
 }
+
+/// A rocket whose detent lets go before its thrust exceeds its weight along the rail rests on
+/// the aft stop: no backward travel, and it starts to move when T(t) = m(t) g sin(QE) — on the
+/// first ramp of the Cochran thrust table (0 → 6674 N over 0.05–0.0647 s), at
+/// t = 0.05 + 0.0147 m g sin 60° / 6674 with a rigid launcher at 60° and a 1 N detent.
+#[test]
+fn a_rocket_heavier_than_its_early_thrust_rests_on_the_aft_stop() {
+    let mut d = launchopt::problem::ProblemDoc::load(std::path::Path::new(
+        "problems/cochran1980_nontipoff.toml",
+    ))
+    .unwrap();
+    d.set("launch.elevation_deg", 60.0).unwrap();
+    d.set("rail.detent_force_n", 1.0).unwrap();
+    let p = d.validate().unwrap();
+    let m0 = p.scenario.rocket.mass_kg.ignition;
+    let sim = launchopt::sim::Simulator::new(p.scenario.rigid()).unwrap();
+    let tr = sim.run(true).unwrap();
+    let weight = m0 * 9.80665 * 60f64.to_radians().sin();
+    let expected = 0.05 + 0.0147 * weight / 6674.0;
+    // The mass burnt before then (≈ 2 N·s of a 1e5 N·s impulse) moves it by ~1e-8 s.
+    approx::assert_abs_diff_eq!(tr.summary.detent_release_s, expected, epsilon = 1e-7);
+    let mut last = 0.0;
+    for s in tr.samples.iter().filter(|s| s.travel_m.is_some()) {
+        let x = s.travel_m.unwrap();
+        assert!(x >= 0.0, "backward travel {x} m at t = {}", s.t_s);
+        assert!(x >= last, "the rocket slid back at t = {}", s.t_s);
+        last = x;
+    }
+    // A thrust that never beats the weight is an input error naming the elevation.
+    let mut heavy = d.clone();
+    heavy.set("rocket.mass_ignition_kg", 20000.0).unwrap();
+    heavy.set("rocket.mass_burnout_kg", 19000.0).unwrap();
+    heavy
+        .set("rocket.inertia_transverse_ignition_kgm2", 9.0e4)
+        .unwrap();
+    heavy
+        .set("rocket.inertia_transverse_burnout_kgm2", 8.0e4)
+        .unwrap();
+    let p = heavy.validate().unwrap();
+    let e = launchopt::sim::Simulator::new(p.scenario.rigid())
+        .and_then(|s| s.run(false))
+        .map(|_| ())
+        .unwrap_err();
+    assert!(e.to_string().contains("launch.elevation_deg"), "{e}");
+    assert_eq!(e.kind(), launchopt::numerics::ErrorKind::Input);
+}

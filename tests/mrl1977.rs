@@ -334,11 +334,17 @@ fn bad_salvo_input_names_the_field() {
         d.validate().unwrap_err().field_name(),
         "tubes.column_offsets_m"
     );
+    // A detent below the weight along the tube is legal (the aft stop holds the rocket) and
+    // warned about, naming the key.
     let mut d = doc("mrl1977_6in.toml");
     d.set("rail.detent_force_n", 100.0).unwrap();
-    assert_eq!(
-        d.validate().unwrap_err().field_name(),
-        "rail.detent_force_n"
+    let p = d.validate().expect("legal with the aft stop");
+    assert!(
+        p.warnings
+            .iter()
+            .any(|w| w.starts_with("rail.detent_force_n")),
+        "{:?}",
+        p.warnings
     );
     let mut d = doc("mrl1977_6in.toml");
     d.set_value(

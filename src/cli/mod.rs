@@ -57,31 +57,42 @@ enum Command {
     },
     /// Sweep one numeric problem key; deviations and their ratio to the rigid launcher.
     Sweep {
+        /// Problem file (TOML).
         problem: PathBuf,
-        /// Dotted problem key, e.g. launcher.frequency_hz.
+        /// Dotted problem key to sweep, e.g. launcher.frequency_hz, rail.guidance_length_m,
+        /// salvo.interval_s (any numeric key of the problem file).
         #[arg(long)]
         param: String,
+        /// First value of the grid.
         #[arg(long, allow_negative_numbers = true)]
         from: f64,
+        /// Last value of the grid (inclusive, when on the grid).
         #[arg(long, allow_negative_numbers = true)]
         to: f64,
+        /// Grid spacing (> 0; at most 1,000,001 points).
         #[arg(long)]
         step: f64,
-        /// psi_w, gamma, angular, lateral, y or z for one round (default: the problem's
-        /// [analysis] measure); exit_attitude, exit_rate, exit_theta, exit_psi or impact for a
-        /// salvo (default exit_attitude).
+        /// One round: psi_w, gamma, angular, lateral, y or z; at an impact or range end also
+        /// range, deflection, miss and their _angle forms (default: the problem's [analysis]
+        /// measure). A salvo: exit_attitude, exit_rate, exit_theta, exit_psi or impact (default
+        /// exit_attitude).
         #[arg(long)]
         measure: Option<String>,
-        /// none, shortcut or sampled RMS over the imperfection direction.
+        /// One round: none, shortcut (two flights) or sampled RMS over a uniform imperfection
+        /// direction (default: the problem's [analysis] robust).
         #[arg(long)]
         robust: Option<String>,
+        /// Write the sweep as JSON to this file.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the sweep as CSV (one row per value) to this file.
         #[arg(long)]
         csv: Option<PathBuf>,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set a problem key to a TOML value before sweeping, e.g. --set launcher.damping_ratio=0.2
+        /// (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -93,6 +104,7 @@ enum Command {
     /// Example: launchopt trade P.toml --x launcher.frequency_hz --from 1 --to 15 --step 0.25
     /// --y launcher.inertia_kgm2 --from 20 --to 300 --step 20 --out trade/
     Trade {
+        /// Problem file (TOML).
         problem: PathBuf,
         /// Dotted problem key of the x axis (its grid: the first --from/--to/--step).
         #[arg(long)]
@@ -125,12 +137,14 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set a problem key to a TOML value (repeatable), e.g. --set launcher.frequency_hz=5.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
     /// Optimise the launcher over the problem's [design] section: global sample, every distinct
     /// local optimum, constrained refinement, ideal launch conditions.
     Solve {
+        /// Problem file (TOML) with a [design] section.
         problem: PathBuf,
         /// Write solve.json, solve.md and SVG figures into this directory.
         #[arg(long)]
@@ -141,6 +155,7 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set a problem key to a TOML value (repeatable), e.g. --set launcher.frequency_hz=5.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -148,6 +163,7 @@ enum Command {
     /// problem's [dispersion] tolerances, flown from the problem's launcher and from its rigid
     /// reference with the same draws; impact statistics with bootstrap intervals.
     Montecarlo {
+        /// Problem file (TOML) with a [dispersion] section.
         problem: PathBuf,
         /// Number of samples (default dispersion.samples); with --target-ci, the most.
         #[arg(long)]
@@ -173,6 +189,7 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Set a problem key to a TOML value (repeatable), e.g. --set launcher.frequency_hz=5.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -187,9 +204,12 @@ enum Command {
     /// The linearised free-flight map (final deviations vs launch conditions at EOG) and the
     /// split of the compliant launcher's deviation into rocket-only and launcher parts.
     Linearize {
+        /// Problem file (TOML).
         problem: PathBuf,
+        /// Write the map and the split as JSON to this file.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Set a problem key to a TOML value (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -325,8 +345,18 @@ pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, toml::Value)>, Failure
 }
 
 /// Load a problem with `--set` overrides through every layer.
+/// The problem's warnings (doubtful-but-legal input) are printed on stderr.
 pub fn load(problem: &std::path::Path, sets: &[String]) -> Result<Study, Failure> {
-    Ok(Study::load(problem, &parse_sets(sets)?)?)
+    let study = Study::load(problem, &parse_sets(sets)?)?;
+    warn(&study);
+    Ok(study)
+}
+
+/// Print a study's load warnings on stderr.
+pub fn warn(study: &Study) {
+    for w in &study.problem.warnings {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// The Ctrl-C flag of a long run: the first Ctrl-C asks the run to stop at the next design or

@@ -49,6 +49,7 @@ pub fn run(
         sets.push(("design.seed".into(), toml::Value::Integer(v)));
     }
     let study = Study::load(problem, &sets)?;
+    super::warn(&study);
     let name = study.name().to_string();
     let objective = objective(&study)?;
 

@@ -10,6 +10,7 @@ mod check;
 pub mod error;
 pub(crate) mod schema;
 pub(crate) mod tables;
+pub mod warnings;
 
 use std::path::{Path, PathBuf};
 
@@ -48,6 +49,8 @@ pub struct Problem {
     pub design: Option<DesignSection>,
     /// The `[dispersion]` section, when the problem has tolerances to draw (Monte Carlo).
     pub dispersion: Option<DispersionSpec>,
+    /// Doubtful-but-legal input, each naming its dotted field (`problem::warnings`).
+    pub warnings: Vec<String>,
 }
 
 impl ProblemDoc {
@@ -205,7 +208,13 @@ impl ProblemDoc {
     /// count stays an integer, a float key stays a float), anything else as
     /// [`ProblemDoc::set_value`]. The schema decides on validation.
     pub fn set_toml(&mut self, key: &str, value: toml::Value) -> Result<(), ProblemError> {
+        let over_array = matches!(self.get_value(key), Some(toml::Value::Array(_)));
         match value {
+            // One number in place of a table (a coefficient constant over Mach): the schema
+            // decides whether the key takes either form.
+            v @ (toml::Value::Float(_) | toml::Value::Integer(_)) if over_array => {
+                self.set_value(key, v)
+            }
             toml::Value::Float(x) => self.set(key, x),
             toml::Value::Integer(i) => {
                 let is_float = matches!(self.get_value(key), Some(toml::Value::Float(_)));
@@ -416,18 +425,6 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
     let launch = tables::flight::launch(&p.launch, p.kind)?;
     let rail = tables::rail::build(&p.rail, &rocket)?;
     let env = tables::environment::build(p.environment)?;
-    let weight_along =
-        rocket.mass_kg.ignition * env.gravity_at(&Vector3::zeros()).z * launch.elevation_rad.sin();
-    if rail.detent_force_n < weight_along {
-        return Err(ProblemError::field(
-            "rail.detent_force_n",
-            format!(
-                "value {} is below the rocket's weight along the rail, {weight_along:.6} N (the rocket would slide back before ignition; allowed: ≥ {weight_along:.6})",
-                rail.detent_force_n
-            ),
-        ));
-    }
-
     // The tubes: one on the launch axis for a pivot launcher without [tubes].
     let travel = rail.total_travel_m();
     let (tubes, exit, first_cg_from_pivot) = match (&p.launcher, &p.tubes) {
@@ -503,7 +500,7 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
         }
         None => (None, Vec::new()),
     };
-    let problem = Problem {
+    let mut problem = Problem {
         name: p.name.unwrap_or_else(|| "unnamed".to_string()),
         description: p.description.unwrap_or_default(),
         scenario: Scenario {
@@ -521,6 +518,8 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
         analysis,
         design,
         dispersion,
+        warnings: Vec::new(),
     };
+    problem.warnings = warnings::warnings(&problem.scenario);
     Ok((problem, keys))
 }

@@ -33,6 +33,44 @@ pub fn release_time(thrust: &ThrustCurve, detent_force_n: f64) -> Result<f64, Si
     })
 }
 
+/// The first time at or after `t0` the thrust exceeds the rocket's weight along the rail,
+/// m(t)·g_back (an aft stop holds the rocket until then: it cannot slide back down the rail).
+/// The thrust table is piecewise linear and the mass nearly constant over a knot interval, so
+/// the crossing is bracketed by the knots and refined by bisection to 1e-12 s.
+fn clear_of_weight(rocket: &Rocket, g_back: f64, t0: f64) -> Result<f64, SimError> {
+    let net = |t: f64| rocket.thrust.force(t) - rocket.mass_state(t).mass * g_back;
+    if net(t0) >= 0.0 {
+        return Ok(t0);
+    }
+    let knots: Vec<f64> = rocket
+        .thrust
+        .breakpoints()
+        .iter()
+        .copied()
+        .filter(|&k| k > t0)
+        .collect();
+    let mut a = t0;
+    for b in knots {
+        if net(b) >= 0.0 {
+            let (mut lo, mut hi) = (a, b);
+            while hi - lo > 1e-12 * hi.max(1.0) {
+                let mid = 0.5 * (lo + hi);
+                if net(mid) >= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Ok(hi);
+        }
+        a = b;
+    }
+    Err(SimError::HeldByWeight {
+        peak_n: rocket.thrust.peak(),
+        weight_n: rocket.mass_state(0.0).mass * g_back,
+    })
+}
+
 /// One rocket's contact phases on a built chain (launcher joints, then the rail screw at
 /// `chain.screw` and the two tip-off joints after it). Time is the rocket's: 0 at ignition.
 pub struct ContactRun<'a> {
@@ -79,6 +117,19 @@ impl ContactRun<'_> {
         free
     }
 
+    /// Gravity's pull back along the rail at the start state, per unit mass (m/s²; ≤ 0 when
+    /// the rail points down or level).
+    fn weight_along_rail(&self, y0: &ChainState) -> f64 {
+        let kin = self.chain.kinematics(y0);
+        let pose =
+            self.chain
+                .rocket_pose(&kin, self.rocket, self.rocket.mass_state(0.0).cg_from_nose);
+        -self
+            .env
+            .gravity_at(&pose.cm)
+            .dot(&pose.rot.column(0).into_owned())
+    }
+
     pub fn dynamics(&self, phase: Phase, thrust_on: bool) -> ChainDynamics<'_> {
         ChainDynamics {
             chain: self.chain,
@@ -100,7 +151,10 @@ impl ContactRun<'_> {
     ) -> Result<ContactEnd, SimError> {
         let settings = self.settings;
         let knots = self.rocket.thrust.breakpoints();
-        let t_release = release_time(&self.rocket.thrust, self.detent_force_n)?;
+        // The rocket moves when the detent has released and the thrust exceeds its weight along
+        // the rail: until then it rests on the aft stop (no backward travel).
+        let t_detent = release_time(&self.rocket.thrust, self.detent_force_n)?;
+        let t_release = clear_of_weight(self.rocket, self.weight_along_rail(&y0), t_detent)?;
         let mut y = y0;
         let mut steps = 0;
         let mut evals = 0;

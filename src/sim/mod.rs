@@ -59,6 +59,8 @@ pub enum SimError {
     },
     #[error("the detent never releases: peak thrust {peak_n} N does not exceed the detent force {detent_n} N (rail.detent_force_n must be below the peak thrust)")]
     NeverReleased { peak_n: f64, detent_n: f64 },
+    #[error("the rocket never leaves its aft stop: the thrust (peak {peak_n} N) never exceeds its weight along the rail ({weight_n:.1} N at the launch elevation); lower launch.elevation_deg or raise the thrust")]
+    HeldByWeight { peak_n: f64, weight_n: f64 },
     #[error("{phase} phase: the rocket did not reach {target_m} m of rail travel by t = {t_s} s (thrust too low to leave the launcher?)")]
     Stalled {
         phase: &'static str,

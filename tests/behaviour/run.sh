@@ -12,7 +12,10 @@
 # the rigid launcher) and the slices came to span each variable's whole range (issue 12). All
 # files were re-recorded when the simulate summary gained its apogee, impact and free-flight
 # maxima (and `range_m` became `range_along_azimuth_m`): `compare` against the previous records
-# then found 0 numbers differing in every file, only the new and renamed fields.
+# then found 0 numbers differing in every file, only the new and renamed fields. The nine MRL
+# files were re-recorded again when the aft stop came in (a rocket moves only once its thrust
+# exceeds its weight along the tube: ~1 µs later for the reconstructed MRL detent, relative
+# differences ≤ 2.4e-5; docs/design.md §1.1).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 top="$(cd "$here/../.." && pwd)"

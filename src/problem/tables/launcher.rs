@@ -82,7 +82,11 @@ pub struct RawPivot {
     pub inertia_pitch_kgm2: Option<f64>,
     #[serde(default)]
     pub inertia_yaw_kgm2: Option<f64>,
-    pub inertia_roll_kgm2: f64,
+    /// Roll inertia about the launch axis, kg·m². The pivot launcher's roll is locked (Cochran
+    /// 1980 §3.2), so it enters only through the yaw inertia at a pitch angle θ,
+    /// I_yaw cos²θ + I_roll sin²θ (a relative change below θ²); optional, 0 when absent.
+    #[serde(default)]
+    pub inertia_roll_kgm2: Option<f64>,
     /// Natural frequency of both axes (each overridable), Hz.
     #[serde(default)]
     pub frequency_hz: Option<f64>,
@@ -324,11 +328,10 @@ pub(crate) fn pivot(l: &RawPivot, rocket: &Rocket, first_cg_from_pivot_m: f64) -
     }
     Ok(PivotLauncher {
         mass_kg: check("launcher.mass_kg", l.mass_kg, positive())?,
-        inertia_roll_kgm2: check(
-            "launcher.inertia_roll_kgm2",
-            l.inertia_roll_kgm2,
-            positive(),
-        )?,
+        inertia_roll_kgm2: match l.inertia_roll_kgm2 {
+            Some(v) => check("launcher.inertia_roll_kgm2", v, positive())?,
+            None => 0.0,
+        },
         pitch,
         yaw,
     })

@@ -58,16 +58,59 @@ pub struct RawThrust {
 pub struct RawAero {
     pub reference_area_m2: f64,
     pub reference_length_m: f64,
-    /// Mach breakpoints of the normal-force, damping and centre-of-pressure tables.
-    pub mach: Vec<f64>,
-    pub normal_force_slope_per_rad: Vec<f64>,
-    pub pitch_damping_cmq: Vec<f64>,
-    pub cp_from_nose_m: Vec<f64>,
-    /// Mach breakpoints of the axial-force table.
-    pub axial_mach: Vec<f64>,
-    pub axial_force_coeff: Vec<f64>,
+    /// Mach breakpoints of the normal-force, damping and centre-of-pressure tables (needed
+    /// when one of them is a table).
+    #[serde(default)]
+    pub mach: Option<Vec<f64>>,
+    pub normal_force_slope_per_rad: RawCoefficient,
+    pub pitch_damping_cmq: RawCoefficient,
+    pub cp_from_nose_m: RawCoefficient,
+    /// Mach breakpoints of the axial-force table (needed when it is a table).
+    #[serde(default)]
+    pub axial_mach: Option<Vec<f64>>,
+    pub axial_force_coeff: RawCoefficient,
     #[serde(default)]
     pub roll_damping_clp: f64,
+}
+
+/// A coefficient vs Mach: a table over the Mach breakpoints, or one number for every Mach
+/// number.
+#[derive(Debug, Clone)]
+pub enum RawCoefficient {
+    Constant(f64),
+    Table(Vec<f64>),
+}
+
+impl<'de> Deserialize<'de> for RawCoefficient {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = RawCoefficient;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number (the same at every Mach number) or an array of numbers (one per Mach breakpoint)")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<RawCoefficient, E> {
+                Ok(RawCoefficient::Constant(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<RawCoefficient, E> {
+                Ok(RawCoefficient::Constant(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<RawCoefficient, E> {
+                Ok(RawCoefficient::Constant(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<RawCoefficient, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(RawCoefficient::Table(v))
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 #[derive(Deserialize, Debug, Clone, Default)]
@@ -381,7 +424,18 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
     Ok(aero)
 }
 
-fn mach_table(fx: &str, x: Vec<f64>, fy: &str, y: Vec<f64>) -> R<Table1> {
+fn mach_table(fx: &str, x: Option<Vec<f64>>, fy: &str, y: RawCoefficient) -> R<Table1> {
+    let (x, y) = match (x, y) {
+        // One number: a table of one entry, held constant at every Mach number.
+        (_, RawCoefficient::Constant(v)) => (vec![0.0], vec![v]),
+        (Some(x), RawCoefficient::Table(y)) => (x, y),
+        (None, RawCoefficient::Table(_)) => {
+            return Err(ProblemError::field(
+                fx,
+                format!("missing: {fy} is a table, and needs its Mach breakpoints (or give {fy} as one number)"),
+            ))
+        }
+    };
     if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| **v < 0.0) {
         return Err(ProblemError::field(
             fx,
