@@ -184,6 +184,7 @@ fn chart(
         vlines: v,
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     }
 }
 
@@ -203,7 +204,7 @@ fn response_figures(
     let pts = |f: &dyn Fn(&launchopt::analysis::sweep::DeviationPoint) -> f64| {
         s.points.iter().map(|p| (p.value, f(p))).collect::<Vec<_>>()
     };
-    let c = chart(
+    let mut c = chart(
         &format!("{label}: flight-path angle deviations vs launcher frequency"),
         "launcher natural frequency (Hz)",
         "deviation (rad)",
@@ -217,6 +218,12 @@ fn response_figures(
         ],
         published.to_vec(),
     );
+    // Published points as markers, in the colour of the computed curve they belong to.
+    c.markers = vec![series(
+        "Δψ_w published (Fig. 25: ≈ 13e-3 rad at 5 Hz)",
+        vec![(5.0, 13e-3)],
+    )];
+    c.pair_markers = true;
     figure(md, &format!("{tag}_angles.svg"), &c, &format!("{label}: Δψ_w and Δγ at t = 2.9 s vs frequency (cf. Cochran Fig. 16/28); horizontal lines: rigid launcher"))?;
     let c = chart(
         &format!("{label}: centre-of-mass deviations vs launcher frequency"),
@@ -238,7 +245,7 @@ fn response_figures(
         &c,
         &format!("{label}: ΔY and ΔZ at t = 2.9 s vs frequency (cf. Cochran Fig. 17/29)"),
     )?;
-    let c = chart(
+    let mut c = chart(
         &format!("{label}: |Δψ_w| relative to the rigid launcher"),
         "launcher natural frequency (Hz)",
         "|Δψ_w| / |Δψ_w rigid|",
@@ -246,6 +253,11 @@ fn response_figures(
         vec![("rigid = 1".into(), 1.0), ("0.5".into(), 0.5)],
         published.to_vec(),
     );
+    c.markers = vec![series(
+        "published (Figs. 16, 25: 13e-3 / 32.44e-3 = 0.40 at 5 Hz)",
+        vec![(5.0, 13e-3 / 32.44e-3)],
+    )];
+    c.pair_markers = true;
     figure(
         md,
         &format!("{tag}_ratio.svg"),

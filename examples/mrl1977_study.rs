@@ -467,14 +467,16 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
         y_label: "spread (mrad)".into(),
         series: vec![
             series("θ computed", pts(0, true)),
-            series("θ published", pts(0, false)),
             series("ψ computed", pts(1, true)),
-            series("ψ published", pts(1, false)),
         ],
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
-        markers: Vec::new(),
+        markers: vec![
+            series("θ published", pts(0, false)),
+            series("ψ published", pts(1, false)),
+        ],
+        pair_markers: true,
     };
     out.figure(
         &format!("{tag}_attitude.svg"),
@@ -487,14 +489,16 @@ fn table_section(out: &mut Out, t: &Table, computed: &[SalvoReport]) -> Res<()> 
         y_label: "spread (mrad/s)".into(),
         series: vec![
             series("θ̇ computed", pts(2, true)),
-            series("θ̇ published", pts(2, false)),
             series("ψ̇ computed", pts(3, true)),
-            series("ψ̇ published", pts(3, false)),
         ],
         hlines: vec![],
         vlines: vec![],
         bands: Vec::new(),
-        markers: Vec::new(),
+        markers: vec![
+            series("θ̇ published", pts(2, false)),
+            series("ψ̇ published", pts(3, false)),
+        ],
+        pair_markers: true,
     };
     out.figure(
         &format!("{tag}_rate.svg"),
@@ -732,6 +736,7 @@ fn run() -> Res<()> {
         vlines: vec![],
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     };
     out.figure(
         "nominal_6in_theta_per_firing.svg",
@@ -760,6 +765,7 @@ fn run() -> Res<()> {
         vlines: vec![],
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     };
     out.figure(
         "pod_frequency_6in.svg",
@@ -872,18 +878,20 @@ fn run() -> Res<()> {
             y_label: "spread (mrad)".into(),
             series: vec![
                 series("θ computed", pts(0, true)),
-                series("θ published", pts(0, false)),
                 series("ψ computed", pts(1, true)),
+            ],
+            hlines: vec![],
+            vlines: vec![],
+            bands: Vec::new(),
+            markers: vec![
+                series("θ published", pts(0, false)),
                 series("ψ published", pts(1, false)),
                 series(
                     "rocket only 2Φ published",
                     t.rows.iter().map(|r| (r.0, r.4[0])).collect(),
                 ),
             ],
-            hlines: vec![],
-            vlines: vec![],
-            bands: Vec::new(),
-            markers: Vec::new(),
+            pair_markers: true,
         };
         let tag = t.id.to_lowercase().replace('-', "");
         out.figure(

@@ -56,7 +56,13 @@
 //! // The low favourable band of the frequency response (Cochran 1980 §4.2).
 //! assert!((2.0..=8.0).contains(&best.x[0]) && best.value < 1.0);
 //! let dir = std::env::temp_dir().join("launchopt-doc-solve");
-//! let files = launchopt::write_solve_report(&dir, study.name(), &design, &report)?;
+//! let files = launchopt::write_solve_report(
+//!     &dir,
+//!     study.name(),
+//!     &design,
+//!     &report,
+//!     study.problem.report.angle_unit,
+//! )?;
 //! assert!(files.iter().any(|f| f == "solve.md"));
 //! # Ok(())
 //! # }

@@ -178,3 +178,45 @@ fn every_flag_is_described_in_help() {
         }
     }
 }
+
+/// `report.angle_unit` changes only how angles are shown: the main job's measure in mil is its
+/// value in mrad × 6400/(2π·1000); every SVG of the output set is linked from solve.md.
+#[test]
+fn angles_show_in_the_chosen_unit_and_every_figure_is_linked() {
+    let dir = tempfile::tempdir().unwrap();
+    let main = "problems/cochran1980_solve_frequency.toml";
+    let value = |out: &str, unit: &str| -> f64 {
+        let line = out
+            .lines()
+            .find(|l| l.trim_start().starts_with("angular "))
+            .unwrap_or_else(|| panic!("no measure line: {out}"));
+        let words: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(words[2], unit, "{line}");
+        words[1].parse().unwrap()
+    };
+    let o = dir.path().join("mrad");
+    let (code, out, err) = launchopt(&["solve", main, "--out", o.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let mrad = value(&out, "mrad");
+    let (code, out, err) = launchopt(&["solve", main, "--set", "report.angle_unit=mil"]);
+    assert_eq!(code, 0, "{err}");
+    let mil = value(&out, "mil");
+    let k = 6400.0 / (2.0 * std::f64::consts::PI * 1000.0);
+    assert!(
+        (mil / mrad - k).abs() < 1e-3 * k,
+        "{mil} mil vs {mrad} mrad"
+    );
+    let md = std::fs::read_to_string(o.join("solve.md")).unwrap();
+    for e in std::fs::read_dir(&o).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".svg") {
+            assert!(
+                md.contains(&format!("({name})")),
+                "solve.md does not link {name}"
+            );
+        }
+    }
+    let (code, _, err) = launchopt(&["simulate", PROBLEM, "--set", "report.angle_unit=furlong"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("report.angle_unit"), "{err}");
+}

@@ -25,6 +25,11 @@ pub struct DeviationPoint {
     pub d_x_m: f64,
     pub d_y_m: f64,
     pub d_z_m: f64,
+    /// The ground-plane miss along and across the launch azimuth (impact or range end), m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_range_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_deflection_m: Option<f64>,
     /// The selected measure with this point's launcher over the same with the rigid launcher.
     pub ratio: f64,
     /// The rigid-launcher deviation for this point (differs from the top-level one only when the
@@ -229,6 +234,12 @@ fn deviation_sweep(
     if !(v.is_finite() && v > 0.0) {
         return Err(zero_rigid(v, "of the problem as written"));
     }
+    // A miss in the ground plane exists at an impact or range end.
+    let ground = matches!(
+        base.scenario().end,
+        crate::model::scenario::EndCondition::Impact
+            | crate::model::scenario::EndCondition::Range { .. }
+    );
     let points = values
         .par_iter()
         .zip(scenarios.par_iter())
@@ -263,6 +274,8 @@ fn deviation_sweep(
                 d_x_m: compliant.d_x_m,
                 d_y_m: compliant.d_y_m,
                 d_z_m: compliant.d_z_m,
+                d_range_m: ground.then_some(compliant.d_range_m),
+                d_deflection_m: ground.then_some(compliant.d_deflection_m),
                 ratio,
                 rigid,
                 rms: point_rms,

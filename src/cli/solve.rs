@@ -8,6 +8,7 @@ use super::{parse_sets, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::Dispersion;
 use crate::optimize::SolveObserver;
+use crate::problem::AngleUnit;
 use crate::report::solve::write_all;
 use crate::study::buildsheet::sig;
 use crate::study::objective::ScenarioObjective;
@@ -67,7 +68,8 @@ pub fn run(
     progress.bar.finish_and_clear();
     let result = &report.result;
 
-    print_summary(&name, &objective, &report);
+    let au = study.problem.report.angle_unit;
+    print_summary(&name, &objective, &report, au);
     if let Some(e) = &report.ideal_launch_error {
         eprintln!("warning: ideal launch conditions not computed: {e}");
     }
@@ -90,7 +92,7 @@ pub fn run(
         }
     }
     if let Some(dir) = out {
-        let files = write_all(dir, &name, &objective, &report)?;
+        let files = write_all(dir, &name, &objective, &report, au)?;
         println!(
             "\nwrote {} files to {}: {}",
             files.len(),
@@ -127,7 +129,7 @@ pub fn run(
     Ok(())
 }
 
-fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
+fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: AngleUnit) {
     let r = &report.result;
     let spec = obj.spec();
     let basis = match spec.basis {
@@ -155,7 +157,7 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
         spec.objective.name(),
         r.evaluations
     );
-    println!("  {}", conditions(obj));
+    println!("  {}", conditions(obj, au));
     println!("  optimum:");
     for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
         println!(
@@ -194,8 +196,8 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
     println!(
         "    {} {}   rigid reference {}   ratio {:.4}",
         spec.objective.name(),
-        with_unit(r.best.details.measure, unit(spec.objective)),
-        with_unit(r.best.details.rigid_measure, unit(spec.objective)),
+        with_unit(r.best.details.measure, unit(spec.objective), au),
+        with_unit(r.best.details.rigid_measure, unit(spec.objective), au),
         r.best.value
     );
     if let Some(m) = &report.montecarlo {
@@ -212,16 +214,17 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
     }
     if let Some(d) = &r.best.details.deviation {
         let g = obj.reference().deviation.unwrap_or_default();
-        let mrad = |x: f64| format!("{:+.2}", 1e3 * x);
+        let a = |x: f64| format!("{:+.2}", au.per_rad() * x);
+        let l = au.label();
         println!(
             "    both planes at the file's imperfection direction (optimum | rigid reference):"
         );
         println!(
-            "      yaw Δψ_w {} | {} mrad    pitch Δγ {} | {} mrad",
-            mrad(d.d_psi_w_rad),
-            mrad(g.d_psi_w_rad),
-            mrad(d.d_gamma_rad),
-            mrad(g.d_gamma_rad)
+            "      yaw Δψ_w {} | {} {l}    pitch Δγ {} | {} {l}",
+            a(d.d_psi_w_rad),
+            a(g.d_psi_w_rad),
+            a(d.d_gamma_rad),
+            a(g.d_gamma_rad)
         );
         println!(
             "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
@@ -230,27 +233,28 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
     }
     if let Some(o) = &r.best.details.salvo {
         println!("  tube exit at the optimum     spread     σ    (rigid launcher spread)");
-        for (label, m, g, unit) in [
-            ("pitch θ", &o.measured.theta, &o.rigid.theta, "mrad"),
-            ("yaw ψ", &o.measured.psi, &o.rigid.psi, "mrad"),
+        for (label, m, g, si) in [
+            ("pitch θ", &o.measured.theta, &o.rigid.theta, "rad"),
+            ("yaw ψ", &o.measured.psi, &o.rigid.psi, "rad"),
             (
                 "pitch rate θ̇",
                 &o.measured.theta_rate,
                 &o.rigid.theta_rate,
-                "mrad/s",
+                "rad/s",
             ),
             (
                 "yaw rate ψ̇",
                 &o.measured.psi_rate,
                 &o.rigid.psi_rate,
-                "mrad/s",
+                "rad/s",
             ),
         ] {
+            let (k, unit) = au.show(si);
             println!(
                 "    {label:<16} {:>10.3} {:>8.3}   ({:.3})  {unit}",
-                1e3 * m.spread,
-                1e3 * m.std_dev,
-                1e3 * g.spread
+                k * m.spread,
+                k * m.std_dev,
+                k * g.spread
             );
         }
         println!(
@@ -280,9 +284,10 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport) {
         }
         if let Some(d) = &r.best.details.derived {
             println!(
-                "    {:<40} {} mrad, {} rad/s (size the stops and dampers for these)",
+                "    {:<40} {} {}, {} rad/s (size the stops and dampers for these)",
                 "max launcher deflection, rate",
-                sig(1e3 * d.max_launcher_deflection_rad, 4),
+                sig(au.per_rad() * d.max_launcher_deflection_rad, 4),
+                au.label(),
                 sig(d.max_launcher_rate_radps, 4)
             );
         }
@@ -347,17 +352,14 @@ fn unit(d: Dispersion) -> &'static str {
     d.unit()
 }
 
-/// A measure in the unit a designer reads: rad as mrad, rad/s as mrad/s.
-fn with_unit(v: f64, unit: &str) -> String {
-    match unit {
-        "rad" => format!("{} mrad", sig(1e3 * v, 4)),
-        "rad/s" => format!("{} mrad/s", sig(1e3 * v, 4)),
-        u => format!("{} {u}", sig(v, 4)),
-    }
+/// A measure in the unit a designer reads: angles in the problem's `report.angle_unit`.
+fn with_unit(v: f64, unit: &str, au: AngleUnit) -> String {
+    let (k, u) = au.show(unit);
+    format!("{} {u}", sig(k * v, 4))
 }
 
 /// The conditions behind the numbers: the end condition, the launch, the imperfection.
-fn conditions(obj: &ScenarioObjective) -> String {
+fn conditions(obj: &ScenarioObjective, au: AngleUnit) -> String {
     use crate::model::scenario::EndCondition;
     let s = obj.base_scenario();
     let end = match s.end {
@@ -370,8 +372,9 @@ fn conditions(obj: &ScenarioObjective) -> String {
     let mut parts = Vec::new();
     if im.alpha_y != 0.0 || im.alpha_z != 0.0 {
         parts.push(format!(
-            "thrust misalignment {} mrad",
-            sig(1e3 * im.alpha_y.hypot(im.alpha_z), 3)
+            "thrust misalignment {} {}",
+            sig(au.per_rad() * im.alpha_y.hypot(im.alpha_z), 3),
+            au.label()
         ));
     }
     if im.offset_y != 0.0 || im.offset_z != 0.0 {
@@ -382,8 +385,9 @@ fn conditions(obj: &ScenarioObjective) -> String {
     }
     if im.mu2 != 0.0 || im.mu3 != 0.0 {
         parts.push(format!(
-            "dynamic imbalance {} mrad",
-            sig(1e3 * im.mu2.hypot(im.mu3), 3)
+            "dynamic imbalance {} {}",
+            sig(au.per_rad() * im.mu2.hypot(im.mu3), 3),
+            au.label()
         ));
     }
     let imperfection = match obj.spec().objective {

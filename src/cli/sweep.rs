@@ -111,13 +111,32 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
         "  rigid launcher: d_psi_w {:+.4e} rad  d_gamma {:+.4e} rad  d_y {:+.3} m  d_z {:+.3} m",
         r.d_psi_w_rad, r.d_gamma_rad, r.d_y_m, r.d_z_m
     );
+    let ground = s.points.iter().any(|p| p.d_range_m.is_some());
+    let (extra_head, extra_rigid) = if ground {
+        (
+            format!(" {:>11} {:>11}", "d_range m", "d_defl m"),
+            format!(
+                "  d_range {:+.3} m  d_deflection {:+.3} m",
+                r.d_range_m, r.d_deflection_m
+            ),
+        )
+    } else {
+        (String::new(), String::new())
+    };
+    if ground {
+        println!("  rigid launcher on the ground plane:{extra_rigid}");
+    }
     println!(
-        "  {:>12} {:>13} {:>13} {:>10} {:>10} {:>8}",
+        "  {:>12} {:>13} {:>13} {:>10} {:>10}{extra_head} {:>8}",
         "value", "d_psi_w rad", "d_gamma rad", "d_y m", "d_z m", "ratio"
     );
     for p in &s.points {
+        let extra = match (p.d_range_m, p.d_deflection_m) {
+            (Some(a), Some(b)) => format!(" {a:>+11.3} {b:>+11.3}"),
+            _ => String::new(),
+        };
         println!(
-            "  {:>12.5} {:>+13.4e} {:>+13.4e} {:>+10.3} {:>+10.3} {:>8}",
+            "  {:>12.5} {:>+13.4e} {:>+13.4e} {:>+10.3} {:>+10.3}{extra} {:>8}",
             p.value,
             p.d_psi_w_rad,
             p.d_gamma_rad,

@@ -10,8 +10,9 @@ use super::{load, stop_flag, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::{Dispersion, UnknownName};
 use crate::analysis::sweep::grid;
+use crate::problem::AngleUnit;
 use crate::report::montecarlo::write_dir;
-use crate::report::trade::{files, shown};
+use crate::report::trade::files;
 use crate::study::buildsheet::sig;
 use crate::study::trade::{objective, trade, Trade, TradeAxis, TradeSettings};
 
@@ -81,6 +82,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             .transpose()?,
     };
     let obj = objective(&study, &x, &y, &settings)?;
+    let au = study.problem.report.angle_unit;
     let n = x.values.len() * y.values.len();
     let stop = stop_flag();
     let bar = ProgressBar::new(n as u64);
@@ -102,12 +104,12 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         });
     }
     if let Some(dir) = a.out {
-        let set = files(&t, &a.command)?;
+        let set = files(&t, &a.command, au)?;
         for p in write_dir(dir, set)? {
             println!("wrote {}", p.display());
         }
     }
-    print_summary(study.name(), &t);
+    print_summary(study.name(), &t, au);
     if t.points.iter().all(|p| p.failure.is_some()) {
         return Err(Failure::runtime(format!(
             "no design of the grid could be evaluated (first: {})",
@@ -120,8 +122,8 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     Ok(())
 }
 
-fn print_summary(name: &str, t: &Trade) {
-    let (scale, shown) = shown(t.objective.unit());
+fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
+    let (scale, shown) = au.show(t.objective.unit());
     println!(
         "{name}: trade of {} ({} values) × {} ({} values), {} designs",
         t.x.key,
@@ -159,9 +161,10 @@ fn print_summary(name: &str, t: &Trade) {
         );
         if let Some(d) = &p.deviation {
             println!(
-                "        Δψ_w {} mrad, Δγ {} mrad at the file's imperfection direction",
-                sig(d.d_psi_w_rad * 1e3, 4),
-                sig(d.d_gamma_rad * 1e3, 4)
+                "        Δψ_w {} {l}, Δγ {} {l} at the file's imperfection direction",
+                sig(d.d_psi_w_rad * au.per_rad(), 4),
+                sig(d.d_gamma_rad * au.per_rad(), 4),
+                l = au.label()
             );
         }
     }

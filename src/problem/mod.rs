@@ -26,7 +26,8 @@ use schema::RawProblem;
 use tables::dispersion::{key_distribution, key_tolerance, RawKey};
 use tables::launcher::RawLauncher;
 pub use tables::sections::{
-    AnalysisSection, DesignBasis, DesignSection, DesignVariable, RawConstraints,
+    AnalysisSection, AngleUnit, DesignBasis, DesignSection, DesignVariable, RawConstraints,
+    RawReport as ReportSection,
 };
 
 /// A parsed, not yet validated problem document.
@@ -49,6 +50,8 @@ pub struct Problem {
     pub design: Option<DesignSection>,
     /// The `[dispersion]` section, when the problem has tolerances to draw (Monte Carlo).
     pub dispersion: Option<DispersionSpec>,
+    /// How reports show results (`[report]`).
+    pub report: ReportSection,
     /// Doubtful-but-legal input, each naming its dotted field (`problem::warnings`).
     pub warnings: Vec<String>,
 }
@@ -138,7 +141,10 @@ impl ProblemDoc {
             ));
         }
         let mut table = &mut self.value;
-        for p in &parts[..parts.len() - 1] {
+        for (i, p) in parts[..parts.len() - 1].iter().enumerate() {
+            if table.get(*p).is_none() && optional_table(&parts[..=i]) {
+                table.insert(p.to_string(), toml::Value::Table(toml::Table::new()));
+            }
             table = match table.get_mut(*p) {
                 Some(toml::Value::Table(t)) => t,
                 Some(_) => {
@@ -189,7 +195,10 @@ impl ProblemDoc {
             ));
         }
         let mut table = &mut self.value;
-        for p in &parts[..parts.len() - 1] {
+        for (i, p) in parts[..parts.len() - 1].iter().enumerate() {
+            if table.get(*p).is_none() && optional_table(&parts[..=i]) {
+                table.insert(p.to_string(), toml::Value::Table(toml::Table::new()));
+            }
             table = match table.get_mut(*p) {
                 Some(toml::Value::Table(t)) => t,
                 _ => {
@@ -302,7 +311,7 @@ impl ProblemDoc {
             let top = k.key.split('.').next().unwrap_or("");
             if matches!(
                 top,
-                "dispersion" | "design" | "analysis" | "name" | "description"
+                "dispersion" | "design" | "analysis" | "report" | "name" | "description"
             ) {
                 return Err(ProblemError::field(
                     &field,
@@ -384,6 +393,25 @@ impl ProblemDoc {
         h.update(text.as_bytes());
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
+}
+
+/// Tables a problem may leave out, which `--set` creates when it sets one of their keys (a
+/// misspelt table is still an error).
+const OPTIONAL_TABLES: [&str; 9] = [
+    "report",
+    "analysis",
+    "imperfections",
+    "integrator",
+    "environment",
+    "design.montecarlo",
+    "design.constraints",
+    "salvo.imperfections",
+    "salvo.impingement",
+];
+
+/// Whether the dotted path `parts` names an optional table.
+fn optional_table(parts: &[&str]) -> bool {
+    OPTIONAL_TABLES.contains(&parts.join(".").as_str())
 }
 
 /// Overlay `top` on `base`: tables merge recursively, every other value replaces.
@@ -518,6 +546,7 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
         analysis,
         design,
         dispersion,
+        report: p.report,
         warnings: Vec::new(),
     };
     problem.warnings = warnings::warnings(&problem.scenario);

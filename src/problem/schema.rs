@@ -14,7 +14,7 @@ use super::tables::launcher::{LauncherKind, RawLauncher, RawPivot, RawVehicle};
 use super::tables::rail::RawRail;
 use super::tables::rocket::{RawImperfections, RawRocket};
 use super::tables::rounds::{RawSalvo, RawTubes};
-use super::tables::sections::{RawAnalysis, RawDesign};
+use super::tables::sections::{RawAnalysis, RawDesign, RawReport};
 
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
@@ -44,6 +44,8 @@ struct RawDocument<L> {
     design: Option<RawDesign>,
     #[serde(default)]
     dispersion: Option<RawDispersion>,
+    #[serde(default)]
+    report: RawReport,
 }
 
 /// A problem file as written.
@@ -65,6 +67,7 @@ pub struct RawProblem {
     pub analysis: RawAnalysis,
     pub design: Option<RawDesign>,
     pub dispersion: Option<RawDispersion>,
+    pub report: RawReport,
 }
 
 impl<L> RawDocument<L> {
@@ -90,6 +93,7 @@ impl<L> RawDocument<L> {
             analysis: self.analysis,
             design: self.design,
             dispersion: self.dispersion,
+            report: self.report,
         }
     }
 }

@@ -662,6 +662,7 @@ pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
             band("σ deflection 95 % interval", 2, |c| c.sigma_deflection_m),
         ],
         markers: Vec::new(),
+        pair_markers: false,
     }
 }
 
@@ -725,6 +726,7 @@ pub fn histogram_chart(result: &MonteCarloResult, records: &[SampleRecord], axis
         vlines: Vec::new(),
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     }
 }
 

@@ -29,6 +29,9 @@ pub struct Chart {
     pub bands: Vec<Band>,
     /// Point series drawn as markers without lines (published data, every evaluated design).
     pub markers: Vec<Series>,
+    /// Marker series k takes the colour of line series k (published data beside the computed
+    /// curve of the same quantity); otherwise markers continue the palette after the lines.
+    pub pair_markers: bool,
 }
 
 /// A shaded interval around a data series (a confidence band).
@@ -198,6 +201,29 @@ fn draw(
         .bold_line_style(RGBColor(200, 200, 200))
         .draw()?;
 
+    // Reference lines first, thin and translucent: a curve lying on one stays visible.
+    let refs = chart
+        .hlines
+        .iter()
+        .map(|(name, y)| (name, vec![(x0, *y), (x1, *y)]))
+        .chain(
+            chart
+                .vlines
+                .iter()
+                .map(|(name, x)| (name, vec![(*x, y0), (*x, y1)])),
+        );
+    for (i, (name, line)) in refs.enumerate() {
+        let color = REFERENCE[i % REFERENCE.len()];
+        let style = color.mix(0.7).stroke_width(1);
+        ctx.draw_series(DashedLineSeries::new(line, 8, 5, style))?
+            .label(name.as_str())
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (7, 0)], style)
+                    + PathElement::new(vec![(11, 0), (18, 0)], style)
+            });
+    }
+
     for b in &chart.bands {
         let color = PALETTE[b.series % PALETTE.len()];
         let mut poly: Vec<(f64, f64)> = b
@@ -221,7 +247,12 @@ fn draw(
     }
     // Markers under the lines: a curve through scattered data stays visible.
     for (k, s) in chart.markers.iter().enumerate() {
-        let color = PALETTE[(chart.series.len() + k) % PALETTE.len()];
+        let slot = if chart.pair_markers {
+            k
+        } else {
+            chart.series.len() + k
+        };
+        let color = PALETTE[slot % PALETTE.len()];
         let data: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
         ctx.draw_series(
             data.into_iter()
@@ -239,28 +270,6 @@ fn draw(
             .label(s.name.as_str())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))
-            });
-    }
-
-    let refs = chart
-        .hlines
-        .iter()
-        .map(|(name, y)| (name, vec![(x0, *y), (x1, *y)]))
-        .chain(
-            chart
-                .vlines
-                .iter()
-                .map(|(name, x)| (name, vec![(*x, y0), (*x, y1)])),
-        );
-    for (i, (name, line)) in refs.enumerate() {
-        let color = REFERENCE[i % REFERENCE.len()];
-        let style = color.stroke_width(2);
-        ctx.draw_series(DashedLineSeries::new(line, 8, 5, style))?
-            .label(name.as_str())
-            .legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (7, 0)], style)
-                    + PathElement::new(vec![(11, 0), (18, 0)], style)
             });
     }
 
@@ -321,6 +330,7 @@ mod tests {
             vlines: vec![("band centre".into(), 0.3)],
             bands: Vec::new(),
             markers: Vec::new(),
+            pair_markers: false,
         }
     }
 

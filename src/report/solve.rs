@@ -15,7 +15,9 @@ use crate::analysis::measure::Dispersion;
 use crate::analysis::montecarlo::MonteCarloResult;
 use crate::optimize::slices::Slice;
 use crate::optimize::solve::SolveResult;
+use crate::problem::AngleUnit;
 use crate::sim::{Attitude, Round, Simulator};
+use crate::study::buildsheet::sig;
 use crate::study::objective::{DesignDetails, Reference, SalvoOutcome, ScenarioObjective};
 use crate::study::solve::{SolveReport, VariableReport};
 
@@ -69,6 +71,7 @@ pub fn write_all(
     name: &str,
     obj: &Objective,
     report: &SolveReport,
+    au: AngleUnit,
 ) -> Result<Vec<String>, ReportError> {
     let r = &report.result;
     let ideal = report.ideal_launch.as_ref();
@@ -136,26 +139,35 @@ pub fn write_all(
     if report.variables.iter().any(|v| v.on_bound.is_some()) {
         let _ = writeln!(md, "\n**Warning**: the optimum lies on a bound of the range searched; a better design may lie beyond it.");
     }
+    let (k, unit) = au.show(spec.objective.unit());
     let _ = writeln!(
         md,
-        "\n`{}` {:.4e} at the optimum, {:.4e} on the rigid reference: ratio {:.4}.\n",
+        "\n`{}` {} {unit} at the optimum, {} {unit} on the rigid reference: ratio {:.4}.\n",
         spec.objective.name(),
-        r.best.details.measure,
-        r.best.details.rigid_measure,
+        sig(k * r.best.details.measure, 5),
+        sig(k * r.best.details.rigid_measure, 5),
         r.best.value
     );
     if let Some(d) = &r.best.details.deviation {
-        let _ = writeln!(md, "Both planes at the file's imperfection direction:\n\n| | Δψ_w, rad | Δγ, rad | ΔY, m | ΔZ, m |\n|---|---|---|---|---|");
+        let a = au.per_rad();
+        let l = au.label();
+        let _ = writeln!(md, "Both planes at the file's imperfection direction:\n\n| | Δψ_w, {l} | Δγ, {l} | ΔY, m | ΔZ, m |\n|---|---|---|---|---|");
         let _ = writeln!(
             md,
-            "| optimum | {:+.4e} | {:+.4e} | {:+.3} | {:+.3} |",
-            d.d_psi_w_rad, d.d_gamma_rad, d.d_y_m, d.d_z_m
+            "| optimum | {:+.4} | {:+.4} | {:+.3} | {:+.3} |",
+            a * d.d_psi_w_rad,
+            a * d.d_gamma_rad,
+            d.d_y_m,
+            d.d_z_m
         );
         if let Some(g) = &obj.reference().deviation {
             let _ = writeln!(
                 md,
-                "| rigid reference | {:+.4e} | {:+.4e} | {:+.3} | {:+.3} |",
-                g.d_psi_w_rad, g.d_gamma_rad, g.d_y_m, g.d_z_m
+                "| rigid reference | {:+.4} | {:+.4} | {:+.3} | {:+.3} |",
+                a * g.d_psi_w_rad,
+                a * g.d_gamma_rad,
+                g.d_y_m,
+                g.d_z_m
             );
         }
         let _ = writeln!(md);
@@ -202,7 +214,8 @@ pub fn write_all(
             let _ = writeln!(md, "| {n} | {g:+.4} |");
         }
         if let Some(d) = &r.best.details.derived {
-            let _ = writeln!(md, "\nDerived: max launcher deflection {:.3e} rad, max launcher rate {:.3e} rad/s, EOG speed {:.2} m/s, max tip-off angle {:.3e} rad, max stiffness {:.3e} N·m/rad. SQP polish used: {}.\n", d.max_launcher_deflection_rad, d.max_launcher_rate_radps, d.eog_speed_mps, d.max_tipoff_angle_rad, d.max_stiffness_nm_per_rad, r.sqp_used);
+            let (a, l) = (au.per_rad(), au.label());
+            let _ = writeln!(md, "\nDerived: max launcher deflection {} {l}, max launcher rate {} {l}/s, EOG speed {:.2} m/s, max tip-off angle {} {l}, max stiffness {} N·m/rad. SQP polish used: {}.\n", sig(a * d.max_launcher_deflection_rad, 4), sig(a * d.max_launcher_rate_radps, 4), d.eog_speed_mps, sig(a * d.max_tipoff_angle_rad, 4), sig(d.max_stiffness_nm_per_rad, 4), r.sqp_used);
         }
     }
     let _ = writeln!(
@@ -259,6 +272,7 @@ pub fn write_all(
         vlines: vec![],
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     };
     let mut files: Vec<(String, String)> = vec![("convergence.svg".to_string(), svg(&conv)?)];
     let _ = writeln!(md, "## Figures\n\n![convergence](convergence.svg)\n");
@@ -267,15 +281,16 @@ pub fn write_all(
         let c = Chart {
             title: format!("Objective along {} through the optimum", s.key),
             x_label: s.key.clone(),
-            y_label: "ratio".into(),
+            y_label: format!("{} / rigid reference", spec.objective.name()),
             series: vec![Series {
-                name: "ratio".into(),
+                name: format!("ratio along {}", s.key),
                 points: s.points.clone(),
             }],
             hlines: vec![("rigid = 1".into(), 1.0)],
             vlines: vec![("optimum".into(), r.best.x[i])],
             bands: Vec::new(),
             markers: Vec::new(),
+            pair_markers: false,
         };
         files.push((file.clone(), svg(&c)?));
         let _ = writeln!(md, "![objective along {}]({file})\n", s.key);
@@ -294,9 +309,9 @@ pub fn write_all(
         }
         let _ = writeln!(md, "![impact pattern at the optimum](montecarlo/scatter.svg)\n\nThe optimum's Monte Carlo report: [montecarlo/montecarlo.md](montecarlo/montecarlo.md) (samples, draws, histograms, convergence).\n");
     } else if is_pattern(obj) {
-        salvo_figures(obj, r, &mut md, &mut files)?;
+        salvo_figures(obj, r, &mut md, &mut files, au)?;
     } else {
-        flight_figures(obj, r, &mut md, &mut files)?;
+        flight_figures(obj, r, &mut md, &mut files, au)?;
     }
     files.push(("solve.json".to_string(), json));
     files.push(("solve.md".to_string(), md));
@@ -477,6 +492,7 @@ fn salvo_figures(
     r: &Result_,
     md: &mut String,
     files: &mut Vec<(String, String)>,
+    au: AngleUnit,
 ) -> Result<(), ReportError> {
     let optimum = obj.simulator_at(&r.best.x)?;
     // The file as written (a variable the file leaves at its default keeps the default).
@@ -499,13 +515,13 @@ fn salvo_figures(
             name: name.into(),
             points: v
                 .iter()
-                .map(|f| (f.firing as f64 + 1.0, 1e3 * pick(&f.measured)))
+                .map(|f| (f.firing as f64 + 1.0, au.per_rad() * pick(&f.measured)))
                 .collect(),
         };
         let c = Chart {
             title: title.into(),
             x_label: "firing".into(),
-            y_label: "mrad".into(),
+            y_label: au.label().into(),
             series: vec![
                 series(&format!("optimum {:?}", r.best.x), &a),
                 series("problem file", &b),
@@ -514,6 +530,7 @@ fn salvo_figures(
             vlines: vec![],
             bands: Vec::new(),
             markers: Vec::new(),
+            pair_markers: false,
         };
         files.push((file.to_string(), svg(&c)?));
         let _ = writeln!(md, "![{title}]({file})\n");
@@ -527,8 +544,11 @@ fn flight_figures(
     r: &Result_,
     md: &mut String,
     files: &mut Vec<(String, String)>,
+    au: AngleUnit,
 ) -> Result<(), ReportError> {
     let sim = obj.simulator_at(&r.best.x)?;
+    let a = au.per_rad();
+    let scaled = |v: Vec<(f64, f64)>| v.into_iter().map(|(t, x)| (t, a * x)).collect();
     let p = sim.run(true)?;
     let n = sim.nominal().run(true)?;
     let rp = sim.rigid().run(true)?;
@@ -537,23 +557,24 @@ fn flight_figures(
     for key in p.summary.eog.launcher_rad.keys() {
         ls.push(Series {
             name: format!("{key} (optimum)"),
-            points: launcher_history(&p, &format!("{key}_rad")),
+            points: scaled(launcher_history(&p, &format!("{key}_rad"))),
         });
         ls.push(Series {
             name: format!("{key} (rigid)"),
-            points: launcher_history(&rp, &format!("{key}_rad")),
+            points: scaled(launcher_history(&rp, &format!("{key}_rad"))),
         });
     }
     if ls.iter().any(|s| !s.points.is_empty()) {
         let c = Chart {
             title: "Launcher angles during detent and guidance".into(),
             x_label: "t (s)".into(),
-            y_label: "angle (rad)".into(),
+            y_label: format!("angle ({})", au.label()),
             series: ls,
             hlines: vec![],
             vlines: vec![],
             bands: Vec::new(),
             markers: Vec::new(),
+            pair_markers: false,
         };
         files.push(("launcher.svg".to_string(), svg(&c)?));
         let _ = writeln!(md, "![launcher response](launcher.svg)\n");
@@ -563,7 +584,7 @@ fn flight_figures(
     let c = Chart {
         title: "Flight-path angle deviations, optimum vs rigid launcher".into(),
         x_label: "t (s)".into(),
-        y_label: "deviation (rad)".into(),
+        y_label: format!("deviation ({})", au.label()),
         series: vec![
             Series {
                 name: "Δψ_w optimum".into(),
@@ -571,7 +592,7 @@ fn flight_figures(
                     .t_s
                     .iter()
                     .copied()
-                    .zip(h.d_psi_w_rad.iter().copied())
+                    .zip(h.d_psi_w_rad.iter().map(|x| a * x))
                     .collect(),
             },
             Series {
@@ -580,7 +601,7 @@ fn flight_figures(
                     .t_s
                     .iter()
                     .copied()
-                    .zip(h.d_gamma_rad.iter().copied())
+                    .zip(h.d_gamma_rad.iter().map(|x| a * x))
                     .collect(),
             },
             Series {
@@ -589,7 +610,7 @@ fn flight_figures(
                     .t_s
                     .iter()
                     .copied()
-                    .zip(hr.d_psi_w_rad.iter().copied())
+                    .zip(hr.d_psi_w_rad.iter().map(|x| a * x))
                     .collect(),
             },
             Series {
@@ -598,7 +619,7 @@ fn flight_figures(
                     .t_s
                     .iter()
                     .copied()
-                    .zip(hr.d_gamma_rad.iter().copied())
+                    .zip(hr.d_gamma_rad.iter().map(|x| a * x))
                     .collect(),
             },
         ],
@@ -606,7 +627,9 @@ fn flight_figures(
         vlines: vec![],
         bands: Vec::new(),
         markers: Vec::new(),
+        pair_markers: false,
     };
     files.push(("deviations.svg".to_string(), svg(&c)?));
+    let _ = writeln!(md, "![flight-path deviations](deviations.svg)\n");
     Ok(())
 }

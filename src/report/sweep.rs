@@ -19,6 +19,7 @@ pub fn to_csv(s: &Sweep) -> Result<String, ReportError> {
 fn deviation_csv(s: &DeviationSweep) -> Result<String, ReportError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let robust = s.points.iter().any(|p| p.rms.is_some());
+    let ground = s.points.iter().any(|p| p.d_range_m.is_some());
     let mut header = vec![
         s.param.clone(),
         "d_psi_w_rad".into(),
@@ -31,6 +32,10 @@ fn deviation_csv(s: &DeviationSweep) -> Result<String, ReportError> {
     if robust {
         header.push("rms".into());
         header.push("rigid_rms".into());
+    }
+    if ground {
+        header.push("d_range_m".into());
+        header.push("d_deflection_m".into());
     }
     w.write_record(&header)?;
     for p in &s.points {
@@ -49,6 +54,14 @@ fn deviation_csv(s: &DeviationSweep) -> Result<String, ReportError> {
         if robust {
             row.push(p.rms.map(|v| format!("{v:e}")).unwrap_or_default());
             row.push(p.rigid_rms.map(|v| format!("{v:e}")).unwrap_or_default());
+        }
+        if ground {
+            row.push(p.d_range_m.map(|v| format!("{v:e}")).unwrap_or_default());
+            row.push(
+                p.d_deflection_m
+                    .map(|v| format!("{v:e}"))
+                    .unwrap_or_default(),
+            );
         }
         w.write_record(&row)?;
     }

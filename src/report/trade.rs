@@ -6,17 +6,9 @@ use plotters::prelude::*;
 
 use super::plot::{self, tick_format, Chart, Series};
 use super::{csv_text, ReportError};
+use crate::problem::AngleUnit;
 use crate::study::buildsheet::sig;
 use crate::study::trade::{Trade, TradePoint};
-
-/// A measure's display scale and unit: radians as mrad, the rest as they are.
-pub fn shown(unit: &str) -> (f64, String) {
-    match unit {
-        "rad" => (1e3, "mrad".into()),
-        "rad/s" => (1e3, "mrad/s".into()),
-        u => (1.0, u.into()),
-    }
-}
 
 fn num(v: Option<f64>) -> String {
     v.filter(|v| v.is_finite())
@@ -151,11 +143,14 @@ const DEFLECTION: &str = "max_launcher_deflection_rad";
 
 /// A Pareto chart: every feasible design as a marker, the front as a line through its designs,
 /// the rigid reference as a dashed line.
-pub fn pareto_chart(t: &Trade, front: &[usize], second: &str) -> Chart {
-    let (scale, unit) = shown(t.objective.unit());
+pub fn pareto_chart(t: &Trade, front: &[usize], second: &str, au: AngleUnit) -> Chart {
+    let (scale, unit) = au.show(t.objective.unit());
     let (xs, x_label) = match second {
         STIFFNESS => (1e-3, "stiffest launcher joint, kN·m/rad".to_string()),
-        _ => (1e3, "largest launcher deflection, mrad".to_string()),
+        _ => (
+            au.per_rad(),
+            format!("largest launcher deflection, {}", au.label()),
+        ),
     };
     let at = |p: &TradePoint| Some((second_value(p, second)? * xs, p.measure? * scale));
     // Every design beyond the front's last point (the least dispersion) is dominated by it:
@@ -412,8 +407,8 @@ fn row_bands(t: &Trade, j: usize) -> Vec<(usize, usize)> {
 
 /// The report: what was traded, the reference, the best design, per row of the grid the best x
 /// and the favourable band along x (with the loaded launcher's lowest mode there), the fronts.
-pub fn markdown(t: &Trade, command: &str) -> String {
-    let (scale, unit) = shown(t.objective.unit());
+pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
+    let (scale, unit) = au.show(t.objective.unit());
     let v = |x: Option<f64>| x.map_or("—".to_string(), |x| sig(x * scale, 4));
     let r = |x: Option<f64>| x.map_or("—".to_string(), |x| sig(x, 3));
     let hz = |x: Option<f64>| x.map_or("—".to_string(), |x| sig(x, 3));
@@ -475,12 +470,13 @@ pub fn markdown(t: &Trade, command: &str) -> String {
             }
         ));
         if let Some(d) = &p.deviation {
+            let (a, l) = (au.per_rad(), au.label());
             s.push_str(&format!(
-                "At the file's imperfection direction: Δψ_w {} mrad, Δγ {} mrad (rigid reference {} / {} mrad); ΔY {} m, ΔZ {} m.\n",
-                sig(d.d_psi_w_rad * 1e3, 4),
-                sig(d.d_gamma_rad * 1e3, 4),
-                t.reference.deviation.map_or("—".into(), |d| sig(d.d_psi_w_rad * 1e3, 4)),
-                t.reference.deviation.map_or("—".into(), |d| sig(d.d_gamma_rad * 1e3, 4)),
+                "At the file's imperfection direction: Δψ_w {} {l}, Δγ {} {l} (rigid reference {} / {} {l}); ΔY {} m, ΔZ {} m.\n",
+                sig(d.d_psi_w_rad * a, 4),
+                sig(d.d_gamma_rad * a, 4),
+                t.reference.deviation.map_or("—".into(), |d| sig(d.d_psi_w_rad * a, 4)),
+                t.reference.deviation.map_or("—".into(), |d| sig(d.d_gamma_rad * a, 4)),
                 sig(d.d_y_m, 4),
                 sig(d.d_z_m, 4),
             ));
@@ -562,7 +558,13 @@ pub fn markdown(t: &Trade, command: &str) -> String {
         ));
         for &i in front.iter() {
             let p = &t.points[i];
-            let q = second_value(p, second).map(|q| if second == STIFFNESS { q } else { q * 1e3 });
+            let q = second_value(p, second).map(|q| {
+                if second == STIFFNESS {
+                    q
+                } else {
+                    q * au.per_rad()
+                }
+            });
             s.push_str(&format!(
                 "| {} | {} | {} | {} | {} |\n",
                 sig(p.x, 4),
@@ -639,14 +641,21 @@ fn reading(t: &Trade) -> String {
 }
 
 /// Every file of the output set, by name.
-pub fn files(t: &Trade, command: &str) -> Result<Vec<(String, Vec<u8>)>, ReportError> {
+pub fn files(
+    t: &Trade,
+    command: &str,
+    au: AngleUnit,
+) -> Result<Vec<(String, Vec<u8>)>, ReportError> {
     let mut v = vec![
         ("trade.csv".to_string(), to_csv(t)?.into_bytes()),
         (
             "trade.json".to_string(),
             serde_json::to_string_pretty(t)?.into_bytes(),
         ),
-        ("trade.md".to_string(), markdown(t, command).into_bytes()),
+        (
+            "trade.md".to_string(),
+            markdown(t, command, au).into_bytes(),
+        ),
         ("heatmap.svg".to_string(), heatmap_svg(t)?.into_bytes()),
     ];
     for (front, second, name) in [
@@ -662,7 +671,7 @@ pub fn files(t: &Trade, command: &str) -> Result<Vec<(String, Vec<u8>)>, ReportE
         ));
         v.push((
             format!("{name}.svg"),
-            plot::svg(&pareto_chart(t, front, second))?.into_bytes(),
+            plot::svg(&pareto_chart(t, front, second, au))?.into_bytes(),
         ));
     }
     Ok(v)

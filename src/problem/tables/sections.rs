@@ -7,6 +7,53 @@ use serde::{Deserialize, Serialize};
 
 use crate::problem::error::{ProblemError, R};
 
+/// `[report]`: how reports show what they report.
+#[derive(Deserialize, Debug, Clone, Copy, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawReport {
+    #[serde(default)]
+    pub angle_unit: AngleUnit,
+}
+
+/// The unit reports show angles in (SI radians inside).
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleUnit {
+    #[default]
+    Mrad,
+    /// NATO mil: 6400 per revolution.
+    Mil,
+    Deg,
+}
+
+impl AngleUnit {
+    /// The unit per radian.
+    pub fn per_rad(self) -> f64 {
+        match self {
+            AngleUnit::Mrad => 1e3,
+            AngleUnit::Mil => 6400.0 / (2.0 * std::f64::consts::PI),
+            AngleUnit::Deg => 180.0 / std::f64::consts::PI,
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            AngleUnit::Mrad => "mrad",
+            AngleUnit::Mil => "mil",
+            AngleUnit::Deg => "deg",
+        }
+    }
+
+    /// A value in an SI unit ("rad", "rad/s", anything else unchanged) as (scale, unit shown).
+    pub fn show(self, unit: &str) -> (f64, String) {
+        match unit {
+            "rad" => (self.per_rad(), self.label().to_string()),
+            "rad/s" => (self.per_rad(), format!("{}/s", self.label())),
+            u => (1.0, u.to_string()),
+        }
+    }
+}
+
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct RawAnalysis {
