@@ -66,6 +66,23 @@ fn a_single_number_coefficient_is_a_constant_table() {
         single.set_toml(&k, toml::Value::Float(v)).unwrap();
     }
     assert_eq!(end_x(&table), end_x(&single));
+    // One number beside tables: it shares their Mach grid.
+    let mut mixed = ProblemDoc::load(&path(PROBLEM)).unwrap();
+    let mut mixed_table = mixed.clone();
+    mixed
+        .set_toml("rocket.aero.cp_from_nose_m", toml::Value::Float(1.5))
+        .unwrap();
+    let n = match mixed_table.get_value("rocket.aero.mach") {
+        Some(toml::Value::Array(a)) => a.len(),
+        _ => unreachable!(),
+    };
+    mixed_table
+        .set_toml(
+            "rocket.aero.cp_from_nose_m",
+            toml::Value::Array(vec![toml::Value::Float(1.5); n]),
+        )
+        .unwrap();
+    assert_eq!(end_x(&mixed), end_x(&mixed_table));
     // Without the Mach breakpoints: the same flight; a table without them names the key.
     let mut bare = single.clone();
     bare.remove("rocket.aero.mach");

@@ -453,3 +453,53 @@ fn a_zero_rigid_measure_is_an_input_error() {
     assert!(err.contains("--measure") && err.contains("psi_w"), "{err}");
     assert!(err.contains("no imperfection"), "{err}");
 }
+
+/// SIGTERM (as Ctrl-C) during a long sweep: it stops within a second, writes the points
+/// finished marked `"interrupted": true`, and exits 130.
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("s.json");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("launchopt"))
+        .arg("sweep")
+        .arg(problem())
+        .args([
+            "--param", FREQ, "--from", "1", "--to", "50", "--step", "0.002",
+        ])
+        .args(["--threads", "2", "--out"])
+        .arg(&json)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the signal"
+    );
+    // SAFETY: a signal to our own child.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    let sent = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            sent.elapsed() < Duration::from_secs(10),
+            "no exit 10 s after SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert!(
+        sent.elapsed() < Duration::from_secs(1),
+        "{:?}",
+        sent.elapsed()
+    );
+    assert_eq!(status.code(), Some(130));
+    let v: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(v["interrupted"], Value::Bool(true));
+    let n = v["points"].as_array().unwrap().len();
+    assert!(n > 0 && n < 24501, "{n} points");
+}

@@ -88,7 +88,7 @@ fn the_pareto_fronts_are_non_dominated_and_complete() {
     for (front, second) in [
         (
             &t.pareto_stiffness,
-            &(|p: &launchopt::study::trade::TradePoint| Some(p.stiffness_nm_per_rad))
+            &(|p: &launchopt::study::trade::TradePoint| p.stiffness_nm_per_rad)
                 as &dyn Fn(&launchopt::study::trade::TradePoint) -> Option<f64>,
         ),
         (&t.pareto_deflection, &|p| {
@@ -266,7 +266,7 @@ fn bad_arguments_are_input_errors_and_write_nothing() {
         ),
         (
             [vec!["trade", p], GRID.to_vec(), vec!["--out", p]].concat(),
-            "problem file",
+            "input of this run",
         ),
     ];
     for (args, needle) in cases {

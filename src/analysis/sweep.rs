@@ -4,6 +4,8 @@
 //! interval (Christensen & Richardson 1977, Tables C-1…C-11). Points run in parallel (rayon);
 //! results are collected in input order, so the output is identical whatever the thread count.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -52,6 +54,9 @@ pub struct DeviationSweep {
     /// Rigid-launcher deviation of the unswept problem.
     pub rigid: Deviation,
     pub points: Vec<DeviationPoint>,
+    /// Stopped by Ctrl-C: the points are those finished (present only when true).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
 }
 
 /// One point of a pattern sweep (many rounds).
@@ -73,6 +78,9 @@ pub struct PatternSweep {
     pub points: Vec<PatternPoint>,
     /// The rigid launcher's statistics (the report's "rocket only" reference).
     pub rigid: PatternStats,
+    /// Stopped by Ctrl-C: the points are those finished (present only when true).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
 }
 
 /// A sweep of either family.
@@ -105,8 +113,13 @@ impl Sweep {
 /// grid is exact to rounding of from + k·step).
 pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, AnalysisError> {
     if !(from.is_finite() && to.is_finite() && step.is_finite()) || step <= 0.0 || to < from {
+        let field = if step.is_finite() && step > 0.0 {
+            "--from/--to"
+        } else {
+            "--step"
+        };
         return Err(AnalysisError::setting(
-            "--step",
+            field,
             format!("sweep grid --from {from} --to {to} --step {step}: need finite from ≤ to and step > 0"),
         ));
     }
@@ -117,7 +130,11 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, AnalysisError> {
             format!("the sweep grid has {} points (at most 1,000,001)", n + 1.0),
         ));
     }
-    Ok((0..=n as usize).map(|k| from + k as f64 * step).collect())
+    // Each value rounded to 13 significant digits: 1 + 8 × 0.25 is 3, not 2.9999999999999996.
+    let tidy = |v: f64| format!("{v:.12e}").parse::<f64>().unwrap_or(v);
+    Ok((0..=n as usize)
+        .map(|k| tidy(from + k as f64 * step))
+        .collect())
 }
 
 /// How a sweep summarises each point.
@@ -147,6 +164,26 @@ pub fn sweep(
     settings: SweepSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep, AnalysisError> {
+    sweep_until(
+        doc,
+        param,
+        values,
+        settings,
+        progress,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`sweep`], stopping when `stop` is set: points not yet started are left out and the sweep
+/// is marked `interrupted` (the points it has are complete and in grid order).
+pub fn sweep_until(
+    doc: &ProblemDoc,
+    param: &str,
+    values: &[f64],
+    settings: SweepSettings,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Result<Sweep, AnalysisError> {
     let problem = doc.validate()?;
     settings.measure.check(&problem.scenario, "--measure")?;
     // Validate every point before flying any: a bad value fails the sweep up front.
@@ -161,7 +198,13 @@ pub fn sweep(
     let base = Simulator::new(problem.scenario)?;
     match settings.measure {
         Dispersion::Deviation(m) => Ok(Sweep::Deviation(deviation_sweep(
-            &base, param, values, &scenarios, m, settings, progress,
+            &base,
+            param,
+            values,
+            &scenarios,
+            m,
+            settings,
+            Control { progress, stop },
         )?)),
         Dispersion::Pattern(m) => Ok(Sweep::Pattern(Box::new(pattern_sweep(
             &problem.name,
@@ -170,7 +213,7 @@ pub fn sweep(
             values,
             &scenarios,
             m,
-            progress,
+            Control { progress, stop },
         )?))),
         Dispersion::MonteCarlo(m) => Err(AnalysisError::setting(
             "--measure",
@@ -180,6 +223,13 @@ pub fn sweep(
             ),
         )),
     }
+}
+
+/// A running sweep's observer and stop flag.
+#[derive(Clone, Copy)]
+struct Control<'a> {
+    progress: &'a (dyn Fn() + Sync),
+    stop: &'a AtomicBool,
 }
 
 fn point_error(param: &str, value: f64) -> impl Fn(AnalysisError) -> AnalysisError + '_ {
@@ -197,8 +247,9 @@ fn deviation_sweep(
     scenarios: &[Scenario],
     measure: Measure,
     settings: SweepSettings,
-    progress: &(dyn Fn() + Sync),
+    control: Control<'_>,
 ) -> Result<DeviationSweep, AnalysisError> {
+    let Control { progress, stop } = control;
     let rms = |sim: &Simulator| -> Result<Option<f64>, SimError> {
         match settings.robust {
             Robust::None => Ok(None),
@@ -244,6 +295,9 @@ fn deviation_sweep(
         .par_iter()
         .zip(scenarios.par_iter())
         .map(|(&value, scenario)| {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
             let fail = point_error(param, value);
             // The rail is solved on the nominal rocket and rigid launcher: reused when the
             // swept key does not touch either (e.g. a launcher frequency).
@@ -267,7 +321,7 @@ fn deviation_sweep(
                 return Err(fail(zero_rigid(v, &format!("at {param} = {value}"))));
             }
             progress();
-            Ok(DeviationPoint {
+            Ok(Some(DeviationPoint {
                 value,
                 d_psi_w_rad: compliant.d_psi_w_rad,
                 d_gamma_rad: compliant.d_gamma_rad,
@@ -280,15 +334,18 @@ fn deviation_sweep(
                 rigid,
                 rms: point_rms,
                 rigid_rms,
-            })
+            }))
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
+    let interrupted = points.iter().any(Option::is_none);
+    let points: Vec<DeviationPoint> = points.into_iter().flatten().collect();
     Ok(DeviationSweep {
         param: param.to_string(),
         measure,
         robust: settings.robust,
         rigid: base_rigid,
         points,
+        interrupted,
     })
 }
 
@@ -299,36 +356,51 @@ fn pattern_sweep(
     values: &[f64],
     scenarios: &[Scenario],
     measure: PatternMeasure,
-    progress: &(dyn Fn() + Sync),
+    control: Control<'_>,
 ) -> Result<PatternSweep, AnalysisError> {
+    let Control { progress, stop } = control;
     let rigid = fire(name, &base.rigid())?.stats;
     let rigid_value = measure.value(&rigid);
     let points = values
         .par_iter()
         .zip(scenarios.par_iter())
         .map(|(&value, scenario)| {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
             let fail = point_error(param, value);
             let sim = base.variant(scenario.clone()).map_err(|e| fail(e.into()))?;
             let r = fire(name, &sim).map_err(|e| fail(e.into()))?;
             progress();
             let ratio = match (measure.value(&r.stats), rigid_value) {
-                (Some(a), Some(b)) => a / b,
-                _ => f64::NAN,
+                (Some(a), Some(b)) if b > 0.0 => a / b,
+                _ => {
+                    return Err(fail(AnalysisError::setting(
+                        "--measure",
+                        format!(
+                            "'{}' cannot be formed at this point or on the rigid launcher (a round did not reach the ground within end.max_time_s, or the rigid spread is zero)",
+                            measure.name()
+                        ),
+                    )))
+                }
             };
-            Ok(PatternPoint {
+            Ok(Some(PatternPoint {
                 value,
                 stats: r.stats,
                 modes_loaded_hz: r.modes_loaded_hz,
                 ratio,
-            })
+            }))
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
+    let interrupted = points.iter().any(Option::is_none);
+    let points: Vec<PatternPoint> = points.into_iter().flatten().collect();
     Ok(PatternSweep {
         problem: name.to_string(),
         param: param.to_string(),
         measure,
         points,
         rigid,
+        interrupted,
     })
 }
 

@@ -287,6 +287,56 @@ impl From<ReportError> for Failure {
     }
 }
 
+/// A path as the file system will resolve it: canonical when it exists, else its canonical
+/// parent joined with its name (relative paths against the working directory).
+fn resolved(p: &std::path::Path) -> PathBuf {
+    if let Ok(c) = p.canonicalize() {
+        return c;
+    }
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    match (parent.canonicalize(), p.file_name()) {
+        (Ok(d), Some(n)) => d.join(n),
+        _ => p.to_path_buf(),
+    }
+}
+
+/// No output may overwrite the problem file (or a file it bases on), and no two outputs may
+/// share a path: checked before any work, as an input error. `files` are single-file outputs
+/// (flag, path); `dirs` are output-set directories, which must not be an input file either.
+pub fn check_output_paths(
+    problem: &std::path::Path,
+    files: &[(&str, Option<&std::path::Path>)],
+    dirs: &[(&str, Option<&std::path::Path>)],
+) -> Result<(), Failure> {
+    let mut inputs = vec![resolved(problem)];
+    if let Ok(doc) = crate::problem::ProblemDoc::load(problem) {
+        inputs.extend(doc.inputs().iter().map(|p| resolved(p)));
+    }
+    let mut seen: Vec<(&str, PathBuf)> = Vec::new();
+    for (flag, path) in files.iter().chain(dirs) {
+        let Some(path) = path else { continue };
+        let r = resolved(path);
+        if let Some(i) = inputs.iter().find(|i| **i == r) {
+            return Err(Failure::input(format!(
+                "{flag} {}: is an input of this run ({}); choose another path",
+                path.display(),
+                i.display()
+            )));
+        }
+        if let Some((other, _)) = seen.iter().find(|(_, s)| *s == r) {
+            return Err(Failure::input(format!(
+                "{flag} {}: {other} writes to the same path; give each output its own",
+                path.display()
+            )));
+        }
+        seen.push((flag, r));
+    }
+    Ok(())
+}
+
 /// Write the requested outputs as one set: all are staged before any is renamed, so an
 /// unwritable --csv does not leave a fresh --out behind (and vice versa).
 pub fn write_outputs(
@@ -359,7 +409,7 @@ pub fn warn(study: &Study) {
     }
 }
 
-/// The Ctrl-C flag of a long run: the first Ctrl-C asks the run to stop at the next design or
+/// The Ctrl-C (and SIGTERM) flag of a long run: the first signal asks the run to stop at the next design or
 /// sample (it then reports what it has and exits 130); a second one exits at once with 130.
 /// Only one handler can be installed in a process; a later call gets a flag that stays false.
 pub fn stop_flag() -> Arc<AtomicBool> {
@@ -367,6 +417,7 @@ pub fn stop_flag() -> Arc<AtomicBool> {
     let s = stop.clone();
     let _ = ctrlc::set_handler(move || {
         if s.swap(true, Ordering::SeqCst) {
+            crate::report::atomic::remove_staged();
             eprintln!("interrupted twice: stopping now (nothing more is written)");
             std::process::exit(130);
         }
@@ -402,12 +453,50 @@ fn command_line() -> String {
         }
     };
     std::iter::once("launchopt".to_string())
-        .chain(std::env::args().skip(1).map(quote))
+        .chain(
+            std::env::args_os()
+                .skip(1)
+                .map(|a| quote(a.to_string_lossy().into_owned())),
+        )
         .collect::<Vec<_>>()
         .join(" ")
 }
 
+/// The message of a panic raised by `print!`/`eprint!` when the terminal stream cannot be
+/// written (a full disk behind `> file`, a closed descriptor), if this panic is one.
+fn print_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
+    let text = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())?;
+    (text.starts_with("failed printing to stdout") || text.starts_with("failed printing to stderr"))
+        .then(|| text.to_string())
+}
+
+/// Run the command line. A terminal stream that cannot be written ends the run with one line
+/// on stderr (when stderr still works) and exit 1 — never a panic; results asked for with
+/// `--out` are written before anything is printed, so they are not lost.
 pub fn run() -> ExitCode {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if print_failure(info.payload()).is_none() {
+            default_hook(info);
+        }
+    }));
+    match std::panic::catch_unwind(run_command) {
+        Ok(code) => code,
+        Err(payload) => match print_failure(payload.as_ref()) {
+            Some(message) => {
+                use std::io::Write as _;
+                let _ = writeln!(std::io::stderr(), "error: {message}");
+                ExitCode::from(1)
+            }
+            None => std::panic::resume_unwind(payload),
+        },
+    }
+}
+
+fn run_command() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Sweep {
@@ -513,7 +602,8 @@ pub fn run() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), "error: {}", f.message);
             ExitCode::from(f.code)
         }
     }

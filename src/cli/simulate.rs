@@ -17,6 +17,7 @@ pub fn run(
     nominal: bool,
     sets: &[String],
 ) -> Result<(), Failure> {
+    super::check_output_paths(problem, &[("--out", json), ("--csv", csv)], &[])?;
     let study = load(problem, sets)?;
     let mut scenario = study.problem.scenario.clone();
     if rigid {
@@ -47,11 +48,21 @@ pub fn run(
     // Serialise everything before writing anything, then write the set atomically.
     let json_text = json.map(|_| out::to_json(&view)).transpose()?;
     let csv_text = csv.map(|_| out::to_csv(&view)).transpose()?;
+    // Results first, then the terminal: a terminal that cannot be written loses nothing.
+    write_outputs(&[(json, json_text), (csv, csv_text)])?;
     match &view {
         FiringView::Single(tr) => print_summary(name, tr, rigid, nominal),
         FiringView::Pattern(r) => print_pattern(name, &sim, r),
     }
-    write_outputs(&[(json, json_text), (csv, csv_text)])
+    Ok(())
+}
+
+/// "-0.000" printed as "0.000".
+fn no_negative_zero(s: String) -> String {
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
 }
 
 fn mrad(x: f64) -> f64 {
@@ -208,8 +219,9 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
     let f = &s.flight;
     match &f.apogee {
         Some(a) => println!(
-            "  apogee                t = {:.4} s   altitude {:.3} m",
-            a.t_s, a.altitude_m
+            "  apogee                t = {:.4} s   altitude {} m",
+            a.t_s,
+            no_negative_zero(format!("{:.3}", a.altitude_m))
         ),
         None => println!(
             "  no apogee in free flight; highest point {:.2} m at t = {:.4} s",

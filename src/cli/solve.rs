@@ -49,6 +49,7 @@ pub fn run(
             .map_err(|_| Failure::input(format!("--seed {seed}: at most {}", i64::MAX)))?;
         sets.push(("design.seed".into(), toml::Value::Integer(v)));
     }
+    super::check_output_paths(problem, &[], &[("--out", out)])?;
     let study = Study::load(problem, &sets)?;
     super::warn(&study);
     let name = study.name().to_string();
@@ -69,6 +70,16 @@ pub fn run(
     let result = &report.result;
 
     let au = study.problem.report.angle_unit;
+    // Results first, then the terminal: a terminal that cannot be written loses nothing.
+    if let Some(dir) = out {
+        let files = write_all(dir, &name, &objective, &report, au)?;
+        println!(
+            "\nwrote {} files to {}: {}",
+            files.len(),
+            dir.display(),
+            files.join(", ")
+        );
+    }
     print_summary(&name, &objective, &report, au);
     if let Some(e) = &report.ideal_launch_error {
         eprintln!("warning: ideal launch conditions not computed: {e}");
@@ -90,15 +101,6 @@ pub fn run(
             }
             println!(" {:>+16.4e}", il.delivered[i]);
         }
-    }
-    if let Some(dir) = out {
-        let files = write_all(dir, &name, &objective, &report, au)?;
-        println!(
-            "\nwrote {} files to {}: {}",
-            files.len(),
-            dir.display(),
-            files.join(", ")
-        );
     }
     if result.interrupted {
         return Err(Failure {
@@ -172,12 +174,22 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
                 println!("      warning: on the {b} bound of the range searched — a better design may lie beyond it");
             }
             match &vr.tolerance_band {
-                Some(t) => println!(
-                    "      objective within 10 % of its optimum value for {} … {}{}",
-                    sig(t.low, 4),
-                    sig(t.high, 4),
-                    bound_note(t.at_min, t.at_max)
-                ),
+                Some(t) => {
+                    println!(
+                        "      objective within 10 % of its optimum value for {} … {}{}",
+                        sig(t.low, 4),
+                        sig(t.high, 4),
+                        bound_note(t.at_min, t.at_max)
+                    );
+                    // A band narrower than ±1 % of the value cannot be built to.
+                    let half = 0.5 * (t.high - t.low);
+                    if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
+                        println!(
+                            "      warning: a knife-edge optimum — its 10 % band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
+                            sig(100.0 * half / vr.value.abs(), 2)
+                        );
+                    }
+                }
                 None if report.slices.is_empty() => {}
                 None => {
                     println!("      objective within 10 % of its optimum value: only at the optimum (a knife-edge)")
@@ -274,22 +286,24 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             m.compliant.sigma_deflection_m, m.rigid.sigma_deflection_m, m.samples
         );
     }
+    if let Some(j) = &report.nominal_jump {
+        let a = |x: f64| format!("{:+}", sig(au.per_rad() * x, 4));
+        println!(
+            "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; ΔY {} m, ΔZ {} m — a bias the aim corrects, not dispersion",
+            a(j.d_psi_w_rad),
+            a(j.d_gamma_rad),
+            sig(j.d_y_m, 4),
+            sig(j.d_z_m, 4),
+            l = au.label()
+        );
+    }
     if let Some(b) = &report.build_sheet {
         println!(
             "  build sheet ({} significant figures):",
             crate::study::buildsheet::SIGNIFICANT_FIGURES
         );
-        for (item, value) in b.rows() {
+        for (item, value) in b.rows(au) {
             println!("    {item:<40} {value}");
-        }
-        if let Some(d) = &r.best.details.derived {
-            println!(
-                "    {:<40} {} {}, {} rad/s (size the stops and dampers for these)",
-                "max launcher deflection, rate",
-                sig(au.per_rad() * d.max_launcher_deflection_rad, 4),
-                au.label(),
-                sig(d.max_launcher_rate_radps, 4)
-            );
         }
     }
     println!(

@@ -8,7 +8,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{load, write_outputs, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::{Dispersion, UnknownName};
-use crate::analysis::sweep::{grid, sweep, DeviationSweep, PatternSweep, Sweep, SweepSettings};
+use crate::analysis::sweep::{
+    grid, sweep_until, DeviationSweep, PatternSweep, Sweep, SweepSettings,
+};
 use crate::report::sweep as out;
 
 pub struct Args<'a> {
@@ -25,6 +27,7 @@ pub struct Args<'a> {
 }
 
 pub fn run(a: Args<'_>) -> Result<(), Failure> {
+    super::check_output_paths(a.problem, &[("--out", a.json), ("--csv", a.csv)], &[])?;
     let study = load(a.problem, a.sets)?;
     let scenario = &study.problem.scenario;
     let several = scenario.rounds.total() > 1;
@@ -87,20 +90,40 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         robust,
         directions: study.analysis.directions,
     };
-    let result = sweep(&study.doc, a.param, &values, settings, &tick)?;
+    let stop = super::stop_flag();
+    let result = sweep_until(&study.doc, a.param, &values, settings, &tick, &stop)?;
     bar.finish_and_clear();
+    let interrupted = match &result {
+        Sweep::Deviation(d) => d.interrupted,
+        Sweep::Pattern(p) => p.interrupted,
+    };
     let json_text = a.json.map(|_| out::to_json(&result)).transpose()?;
     let csv_text = a.csv.map(|_| out::to_csv(&result)).transpose()?;
+    // Results first, then the terminal: a terminal that cannot be written loses nothing.
+    write_outputs(&[(a.json, json_text), (a.csv, csv_text)])?;
     match &result {
         Sweep::Deviation(d) => print_deviations(study.name(), d, &result),
         Sweep::Pattern(p) => print_pattern(p),
     }
-    write_outputs(&[(a.json, json_text), (a.csv, csv_text)])
+    if interrupted {
+        return Err(Failure {
+            code: 130,
+            message: format!(
+                "interrupted: the sweep covers the {} points finished (marked \"interrupted\": true in the JSON)",
+                match &result {
+                    Sweep::Deviation(d) => d.points.len(),
+                    Sweep::Pattern(p) => p.points.len(),
+                }
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
     println!(
-        "{name}: sweep of {} ({} points), measure {} (robust: {})",
+        "{name}{}: sweep of {} ({} points), measure {} (robust: {})",
+        if s.interrupted { " (INTERRUPTED)" } else { "" },
         s.param,
         s.points.len(),
         s.measure.name(),
@@ -146,6 +169,9 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
         );
     }
     print_bands(sweep);
+    if s.measure == crate::analysis::measure::Measure::PsiW && s.robust == Robust::None {
+        println!("  (psi_w for the file's imperfection direction is Cochran's single-plane Fig. 16 reading; --measure angular --robust shortcut is the direction-robust combined measure solve optimises by default)");
+    }
 }
 
 /// A ratio as printed: "—" where it does not exist (the rigid measure is zero), as the JSON

@@ -54,14 +54,7 @@ fn axis(key: &str, which: &str, k: usize, a: &Args<'_>) -> Result<TradeAxis, Fai
 }
 
 pub fn run(a: Args<'_>) -> Result<(), Failure> {
-    if let Some(out) = a.out {
-        if out == a.problem || out.join("trade.csv") == a.problem {
-            return Err(Failure::input(format!(
-                "--out {}: is the problem file's path",
-                out.display()
-            )));
-        }
-    }
+    super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
     let study = load(a.problem, a.sets)?;
     let x = axis(a.x, "--x", 0, &a)?;
     let y = axis(a.y, "--y", 1, &a)?;
@@ -81,10 +74,16 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             })
             .transpose()?,
     };
-    let obj = objective(&study, &x, &y, &settings)?;
+    if let Some(dir) = a.out.filter(|d| d.exists() && !d.is_dir()) {
+        return Err(Failure::input(format!(
+            "--out {}: is a file; the trade writes a directory of outputs",
+            dir.display()
+        )));
+    }
+    let stop = stop_flag();
+    let obj = objective(&study, &x, &y, &settings).map_err(|e| axis_field(e, &x, &y))?;
     let au = study.problem.report.angle_unit;
     let n = x.values.len() * y.values.len();
-    let stop = stop_flag();
     let bar = ProgressBar::new(n as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {elapsed_precise} (eta {eta})")
@@ -92,6 +91,13 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     );
     let t = trade(&obj, x, y, &stop, &|| bar.inc(1));
     bar.finish_and_clear();
+    if let Some(dir) = a.out {
+        let set = files(&t, &a.command, au)?;
+        for p in write_dir(dir, set)? {
+            println!("wrote {}", p.display());
+        }
+    }
+    print_summary(study.name(), &t, au);
     if t.interrupted || stop.load(Ordering::Relaxed) {
         let done = t
             .points
@@ -100,16 +106,11 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             .count();
         return Err(Failure {
             code: 130,
-            message: format!("interrupted after {done} of {n} designs: nothing written"),
+            message: format!(
+                "interrupted after {done} of {n} designs (the designs not flown are marked \"interrupted\"; \"interrupted\": true in trade.json)"
+            ),
         });
     }
-    if let Some(dir) = a.out {
-        let set = files(&t, &a.command, au)?;
-        for p in write_dir(dir, set)? {
-            println!("wrote {}", p.display());
-        }
-    }
-    print_summary(study.name(), &t, au);
     if t.points.iter().all(|p| p.failure.is_some()) {
         return Err(Failure::runtime(format!(
             "no design of the grid could be evaluated (first: {})",
@@ -122,10 +123,24 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     Ok(())
 }
 
+/// An objective error that names the design variable behind an axis says `--x` / `--y`.
+fn axis_field(e: crate::study::StudyError, x: &TradeAxis, y: &TradeAxis) -> Failure {
+    let f = Failure::from(e);
+    let message = f
+        .message
+        .replace("design.variable[0].min", &format!("--x {} (from)", x.key))
+        .replace("design.variable[0].max", &format!("--x {} (to)", x.key))
+        .replace("design.variable[0].key", &format!("--x {}", x.key))
+        .replace("design.variable[1].min", &format!("--y {} (from)", y.key))
+        .replace("design.variable[1].max", &format!("--y {} (to)", y.key))
+        .replace("design.variable[1].key", &format!("--y {}", y.key));
+    Failure { message, ..f }
+}
+
 fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
     let (scale, shown) = au.show(t.objective.unit());
     println!(
-        "{name}: trade of {} ({} values) × {} ({} values), {} designs",
+        "{name}: trade of {} ({} values) × {} ({} values), {} design(s)",
         t.x.key,
         t.x.values.len(),
         t.y.key,
@@ -159,6 +174,17 @@ fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
                 " (no design meets the constraints)"
             }
         );
+        if let Some((ex, ey)) = t.best_on_edge().filter(|e| e.0 || e.1) {
+            let keys: Vec<&str> = [(ex, t.x.key.as_str()), (ey, t.y.key.as_str())]
+                .iter()
+                .filter(|(on, _)| *on)
+                .map(|(_, k)| *k)
+                .collect();
+            eprintln!(
+                "warning: the best design lies on the grid's edge in {}: a better one may lie beyond it",
+                keys.join(" and ")
+            );
+        }
         if let Some(d) = &p.deviation {
             println!(
                 "        Δψ_w {} {l}, Δγ {} {l} at the file's imperfection direction",

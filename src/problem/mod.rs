@@ -37,6 +37,8 @@ pub struct ProblemDoc {
     /// Directory of the problem file (relative paths such as `eng_file` resolve against it).
     base_dir: PathBuf,
     source: String,
+    /// The files this document was read from besides its own: its `base` chain.
+    bases: Vec<PathBuf>,
 }
 
 /// A validated problem: the scenario, and the analysis and design sections.
@@ -61,10 +63,23 @@ impl ProblemDoc {
     /// problem first and overlays this file's tables on it, key by key — a variation of a
     /// bundled problem needs only the keys it changes.
     pub fn load(path: &Path) -> Result<ProblemDoc, ProblemError> {
-        Self::load_depth(path, 0)
+        Self::load_chain(path, &mut Vec::new())
     }
 
-    fn load_depth(path: &Path, depth: usize) -> Result<ProblemDoc, ProblemError> {
+    /// Every file the run reads besides the problem file itself: the `base` chain and a
+    /// thrust `.eng` file (outputs must not overwrite any of them).
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let mut v = self.bases.clone();
+        if let Some(toml::Value::String(f)) = self.get_value("rocket.thrust.eng_file") {
+            v.push(self.base_dir.join(f));
+        }
+        v
+    }
+
+    /// Load `path` and its `base` chain; `chain` holds the files above it (a file that bases
+    /// on one of them is a cycle, reported once with the whole chain).
+    fn load_chain(path: &Path, chain: &mut Vec<PathBuf>) -> Result<ProblemDoc, ProblemError> {
+        let depth = chain.len();
         let text = std::fs::read_to_string(path)
             .map_err(|e| ProblemError::file(path, format!("cannot read the problem file: {e}")))?;
         let base_dir = path
@@ -86,20 +101,44 @@ impl ProblemDoc {
                 ))
             }
         };
+        let me = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        let next = base_dir.join(&base);
+        let next_id = next.canonicalize().unwrap_or_else(|_| next.clone());
+        chain.push(me);
+        if chain.contains(&next_id) {
+            let names: Vec<String> = chain
+                .iter()
+                .chain(std::iter::once(&next_id))
+                .map(|p| p.display().to_string())
+                .collect();
+            return Err(ProblemError::field(
+                "base",
+                format!("the base files form a cycle: {}", names.join(" → ")),
+            ));
+        }
         if depth >= 8 {
             return Err(ProblemError::field(
                 "base",
                 format!(
-                    "{}: more than 8 nested base files (a cycle?)",
+                    "{}: more than 8 nested base files (allowed: at most 8)",
                     path.display()
                 ),
             ));
         }
-        let mut merged = Self::load_depth(&base_dir.join(&base), depth + 1).map_err(|e| {
-            ProblemError::field("base", format!("{}: base '{base}': {e}", path.display()))
-        })?;
+        let mut merged = match Self::load_chain(&next, chain) {
+            Ok(m) => m,
+            // An error further down the chain already says where it is.
+            Err(e) if depth > 0 || e.field_name() == "base" => return Err(e),
+            Err(e) => {
+                return Err(ProblemError::field(
+                    "base",
+                    format!("{}: base '{base}': {e}", path.display()),
+                ))
+            }
+        };
         overlay(&mut merged.value, doc.value);
         merged.source = doc.source;
+        merged.bases.push(next);
         Ok(merged)
     }
 
@@ -127,6 +166,7 @@ impl ProblemDoc {
             value,
             base_dir: base_dir.to_path_buf(),
             source: source.to_string(),
+            bases: Vec::new(),
         })
     }
 

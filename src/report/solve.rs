@@ -80,7 +80,11 @@ pub fn write_all(
     let json = to_json(name, obj, report)?;
     let mut md = String::new();
     let spec = obj.spec();
-    let _ = writeln!(md, "# launchopt solve — {name}\n");
+    let _ = writeln!(
+        md,
+        "# launchopt solve — {name}{}\n",
+        if r.interrupted { " (INTERRUPTED)" } else { "" }
+    );
     if r.interrupted {
         let _ = writeln!(
             md,
@@ -172,13 +176,24 @@ pub fn write_all(
         }
         let _ = writeln!(md);
     }
+    if let Some(j) = &report.nominal_jump {
+        let (a, l) = (au.per_rad(), au.label());
+        let _ = writeln!(
+            md,
+            "**Launcher jump** (the perfect rocket from this launcher against the same rocket from the rigid one): Δψ_w {:+.4} {l}, Δγ {:+.4} {l}, ΔY {:+.3} m, ΔZ {:+.3} m. A bias the aim (the sights) corrects, not dispersion.\n",
+            a * j.d_psi_w_rad,
+            a * j.d_gamma_rad,
+            j.d_y_m,
+            j.d_z_m
+        );
+    }
     if let Some(b) = &report.build_sheet {
         let _ = writeln!(
             md,
             "## Build sheet\n\n{} significant figures (every digit in solve.json).\n\n| item | value |\n|---|---|",
             crate::study::buildsheet::SIGNIFICANT_FIGURES
         );
-        for (item, value) in b.rows() {
+        for (item, value) in b.rows(au) {
             let _ = writeln!(md, "| {item} | {value} |");
         }
         let _ = writeln!(md);

@@ -96,7 +96,7 @@ pub fn to_csv(t: &Trade) -> Result<String, ReportError> {
             row.push(num(g.map(|g| g.eog_speed_mps)));
             row.push(num(g.map(|g| g.max_tipoff_angle_rad)));
         }
-        row.push(num(p.failure.is_none().then_some(p.stiffness_nm_per_rad)));
+        row.push(num(p.stiffness_nm_per_rad));
         row.push(num(p.lowest_mode_loaded_hz));
         row.push(num(p.lowest_mode_empty_hz));
         for k in 0..t.constraint_names.len() {
@@ -133,7 +133,7 @@ pub fn pareto_csv(t: &Trade, front: &[usize], second: &str) -> Result<String, Re
 
 fn second_value(p: &TradePoint, second: &str) -> Option<f64> {
     match second {
-        STIFFNESS => Some(p.stiffness_nm_per_rad),
+        STIFFNESS => p.stiffness_nm_per_rad,
         _ => p.derived.map(|d| d.max_launcher_deflection_rad),
     }
 }
@@ -193,7 +193,7 @@ pub fn pareto_chart(t: &Trade, front: &[usize], second: &str, au: AngleUnit) -> 
 }
 
 /// Colour of a ratio: white at 1, blue below (better than the rigid reference), red above, on a
-/// log₂ scale saturating at ¼ and 4.
+/// log₂ scale saturating at 1/16 and 16.
 fn ratio_colour(r: f64) -> RGBColor {
     let t = (r.log2() / RATIO_SPAN).clamp(-1.0, 1.0);
     let (target, f) = if t < 0.0 {
@@ -206,7 +206,7 @@ fn ratio_colour(r: f64) -> RGBColor {
 }
 
 /// log₂ of the ratio at which the colour saturates.
-const RATIO_SPAN: f64 = 2.0;
+const RATIO_SPAN: f64 = 4.0;
 
 /// Cell edges of a grid axis: midpoints between values, half a spacing beyond the ends.
 fn edges(v: &[f64]) -> Vec<f64> {
@@ -271,14 +271,24 @@ fn draw_heatmap(
         .draw()?;
     let nx = t.nx();
     let ny = t.y.values.len();
-    let favourable = |i: usize, j: usize| t.at(i, j).ratio.is_some_and(|r| r < 1.0);
+    let favourable = |i: usize, j: usize| {
+        let p = t.at(i, j);
+        p.feasible && p.ratio.is_some_and(|r| r < 1.0)
+    };
     ctx.draw_series((0..ny).flat_map(|j| {
         let (ex, ey) = (&ex, &ey);
         (0..nx).map(move |i| {
-            let colour = t
-                .at(i, j)
-                .ratio
-                .map_or(RGBColor(160, 160, 160), ratio_colour);
+            let p = t.at(i, j);
+            let colour = match p.ratio {
+                None => RGBColor(160, 160, 160),
+                // Infeasible (a constraint violated): the ratio's colour washed out.
+                Some(r) if !p.feasible => {
+                    let RGBColor(a, b, c) = ratio_colour(r);
+                    let wash = |x: u8| ((x as u16 + 2 * 220) / 3) as u8;
+                    RGBColor(wash(a), wash(b), wash(c))
+                }
+                Some(r) => ratio_colour(r),
+            };
             Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], colour.filled())
         })
     }))?;
@@ -389,7 +399,8 @@ fn row_bands(t: &Trade, j: usize) -> Vec<(usize, usize)> {
     let mut bands = Vec::new();
     let mut start = None;
     for i in 0..t.nx() {
-        let fav = t.at(i, j).ratio.is_some_and(|r| r < 1.0);
+        let p = t.at(i, j);
+        let fav = p.feasible && p.ratio.is_some_and(|r| r < 1.0);
         match (fav, start) {
             (true, None) => start = Some(i),
             (false, Some(s)) => {
@@ -413,7 +424,12 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
     let r = |x: Option<f64>| x.map_or("—".to_string(), |x| sig(x, 3));
     let hz = |x: Option<f64>| x.map_or("—".to_string(), |x| sig(x, 3));
     let mut s = String::new();
-    s.push_str(&format!("# Trade study: {} × {}\n\n", t.x.key, t.y.key));
+    s.push_str(&format!(
+        "# Trade study{}: {} × {}\n\n",
+        if t.interrupted { " (INTERRUPTED)" } else { "" },
+        t.x.key,
+        t.y.key
+    ));
     s.push_str(&format!(
         "Problem `{}`. Regenerate with\n\n```\n{command}\n```\n\n",
         t.problem
@@ -497,6 +513,7 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
     ));
     for (j, &yv) in t.y.values.iter().enumerate() {
         let best = (0..t.nx())
+            .filter(|&i| t.at(i, j).feasible)
             .filter_map(|i| t.at(i, j).ratio.map(|r| (i, r)))
             .min_by(|a, b| a.1.total_cmp(&b.1));
         let bands = row_bands(t, j);
@@ -506,7 +523,15 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
             } else {
                 bands
                     .iter()
-                    .map(|&(a, b)| format!("{} … {}", f(a), f(b)))
+                    .map(|&(a, b)| {
+                        let edge = match (a == 0, b + 1 == t.nx()) {
+                            (true, true) => " (the whole grid)",
+                            (true, false) => " (from the grid's edge)",
+                            (false, true) => " (to the grid's edge)",
+                            _ => "",
+                        };
+                        format!("{} … {}{edge}", f(a), f(b))
+                    })
                     .collect::<Vec<_>>()
                     .join("; ")
             }
@@ -551,9 +576,9 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
             leaf(&t.y.key),
             t.objective.name(),
             if second == STIFFNESS {
-                "stiffness (N·m/rad)"
+                "stiffness (N·m/rad)".to_string()
             } else {
-                "max deflection (mrad)"
+                format!("max deflection ({})", au.label())
             }
         ));
         for &i in front.iter() {
@@ -584,9 +609,14 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
 /// launcher frequency and y an inertia, this is the test of which frequency — the launcher's own
 /// or the loaded launcher's — sets the optimum.
 fn reading(t: &Trade) -> String {
+    // Only a launcher frequency as x makes the comparison with the loaded frequency meaningful.
+    if !t.x.key.ends_with("frequency_hz") || t.x.values.iter().any(|&v| v <= 0.0) {
+        return String::new();
+    }
     let optima: Vec<(f64, f64, Option<f64>)> = (0..t.y.values.len())
         .filter_map(|j| {
             let (i, r) = (0..t.nx())
+                .filter(|&i| t.at(i, j).feasible)
                 .filter_map(|i| t.at(i, j).ratio.map(|r| (i, r)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))?;
             (r < 1.0).then(|| {

@@ -503,13 +503,24 @@ impl Recorder {
     }
 
     pub(crate) fn flight(&mut self, rocket: &Rocket, env: &Environment, t: f64, y: &FlightState) {
-        let v = free_flight::view(y);
-        let ad = air_data(env, &v.r, &v.v, &v.rot);
+        // The extremes need position and velocity only (no attitude): cheap on every step.
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let vel = Vector3::new(y[3], y[4], y[5]);
+        let air = env.air_at(&r);
+        let v_air = (vel - env.wind_mps).norm();
+        let extremes = AirData {
+            alpha_total_rad: 0.0,
+            mach: v_air / air.speed_of_sound_mps,
+            dynamic_pressure_pa: 0.5 * air.density_kgm3 * v_air * v_air,
+            altitude_m: env.altitude(&r),
+        };
         // Height rate: z is down, the ground plane level.
-        self.track(t, &ad, v.v.norm(), -v.v.z);
+        self.track(t, &extremes, vel.norm(), -vel.z);
         if !self.on {
             return;
         }
+        let v = free_flight::view(y);
+        let ad = air_data(env, &v.r, &v.v, &v.rot);
         let p = point_summary(rocket, t, y);
         self.samples.push(Sample {
             t_s: t,

@@ -9,7 +9,9 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
+use crate::analysis::direction::rotated;
 use crate::model::launcher::Property;
+use crate::problem::AngleUnit;
 use crate::sim::{SimError, Simulator};
 
 /// Significant figures the build sheet is printed with (the JSON keeps every digit).
@@ -49,6 +51,44 @@ pub struct BuildSheet {
     /// Time between ignitions (several rounds), s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub firing_interval_s: Option<f64>,
+    /// The launcher's largest deflection and rate during the contact phases over the
+    /// imperfection turned to every direction (one round), for sizing stops and dampers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<Envelope>,
+}
+
+/// The worst case over the imperfection direction (the file's imperfection turned by β).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Envelope {
+    pub max_launcher_deflection_rad: f64,
+    pub max_launcher_rate_radps: f64,
+    /// Directions flown, evenly spaced over 360°.
+    pub directions: usize,
+}
+
+/// Directions of the build sheet's envelope (30° apart).
+pub const ENVELOPE_DIRECTIONS: usize = 12;
+
+/// Fly the design with its imperfection turned through `n` directions (and the nominal rocket)
+/// and keep the largest launcher deflection and rate while the rocket is on it.
+pub fn envelope(sim: &Simulator, n: usize) -> Result<Envelope, SimError> {
+    let base = sim.scenario().rocket.imperfection;
+    let mut e = Envelope {
+        max_launcher_deflection_rad: 0.0,
+        max_launcher_rate_radps: 0.0,
+        directions: n,
+    };
+    let mut take = |c: crate::sim::ContactExtremes| {
+        e.max_launcher_deflection_rad = e.max_launcher_deflection_rad.max(c.max_launcher_angle_rad);
+        e.max_launcher_rate_radps = e.max_launcher_rate_radps.max(c.max_launcher_rate_radps);
+    };
+    take(sim.nominal().run(false)?.summary.contact);
+    for k in 0..n {
+        let mut s = sim.scenario().clone();
+        s.rocket.imperfection = rotated(&base, 2.0 * PI * k as f64 / n as f64);
+        take(sim.with_scenario(s).run(false)?.summary.contact);
+    }
+    Ok(e)
 }
 
 impl BuildSheet {
@@ -82,11 +122,12 @@ impl BuildSheet {
             twist_m_per_rev: (lead != 0.0).then(|| 2.0 * PI / lead),
             pivot_to_cg_m,
             firing_interval_s: (s.rounds.total() > 1).then_some(s.rounds.interval_s),
+            envelope: None,
         })
     }
 
     /// The sheet as (item, value with unit) rows, to `SIGNIFICANT_FIGURES` figures.
-    pub fn rows(&self) -> Vec<(String, String)> {
+    pub fn rows(&self, au: AngleUnit) -> Vec<(String, String)> {
         let g = |x: f64| sig(x, SIGNIFICANT_FIGURES);
         let list = |v: &[f64]| v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ");
         let mut rows = Vec::new();
@@ -165,6 +206,25 @@ impl BuildSheet {
         ));
         if let Some(t) = self.firing_interval_s {
             rows.push(("firing interval".into(), format!("{} s", g(t))));
+        }
+        if let Some(e) = &self.envelope {
+            rows.push((
+                "max launcher deflection".into(),
+                format!(
+                    "{} {} (worst of {} imperfection directions and the nominal rocket: size the stops for it)",
+                    g(au.per_rad() * e.max_launcher_deflection_rad),
+                    au.label(),
+                    e.directions
+                ),
+            ));
+            rows.push((
+                "max launcher rate".into(),
+                format!(
+                    "{} {}/s (same flights: size the dampers for it)",
+                    g(au.per_rad() * e.max_launcher_rate_radps),
+                    au.label()
+                ),
+            ));
         }
         rows
     }

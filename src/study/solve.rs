@@ -10,6 +10,7 @@ use super::buildsheet::BuildSheet;
 use super::design::constraint_names;
 use super::objective::{DesignDetails, ScenarioObjective};
 use super::{Study, StudyError};
+use crate::analysis::deviation::Deviation;
 use crate::analysis::ideal::{ideal_launch, IdealLaunch};
 use crate::analysis::measure::Dispersion;
 use crate::analysis::montecarlo::{Bootstrap, MonteCarloResult, SampleRecord};
@@ -35,6 +36,11 @@ pub struct SolveReport {
     pub variables: Vec<VariableReport>,
     /// What to build (not after an interrupt).
     pub build_sheet: Option<BuildSheet>,
+    /// The launcher's jump: the nominal (perfect) rocket from the optimum's launcher against the
+    /// same rocket from its rigid launcher (one round; not after an interrupt). A bias the
+    /// aim corrects, not dispersion — but the sights must be set for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nominal_jump: Option<Deviation>,
     /// A Monte Carlo objective: the fixed sample set flown again at the optimum with every
     /// record kept, its statistics with bootstrap intervals for the optimum and its rigid
     /// reference (not after an interrupt).
@@ -94,6 +100,10 @@ fn variable_reports(
             }
         })
         .collect()
+}
+
+fn spec_objective(o: &ScenarioObjective) -> Dispersion {
+    o.spec().objective
 }
 
 /// The design objective of a study.
@@ -181,6 +191,12 @@ pub fn solve(
             .doc_at(&result.best.x)?
             .get("launcher.pivot_to_cg_m");
         let mut sheet = BuildSheet::of(&sim, pivot)?;
+        if matches!(spec_objective(objective), Dispersion::Deviation(_)) {
+            sheet.envelope = Some(super::buildsheet::envelope(
+                &sim,
+                super::buildsheet::ENVELOPE_DIRECTIONS,
+            )?);
+        }
         // A frequency variable's tolerance band as a stiffness band: K ∝ f² at a fixed inertia
         // (K = I (2πf)², docs/design.md §3.7).
         for vr in &variables {
@@ -204,6 +220,19 @@ pub fn solve(
         }
         Some(sheet)
     };
+    let nominal_jump =
+        if result.interrupted || !matches!(spec_objective(objective), Dispersion::Deviation(_)) {
+            None
+        } else {
+            let sim = objective.simulator_at(&result.best.x)?;
+            let compliant = sim.nominal().run(false)?.summary.end;
+            let rigid = sim.rigid().nominal().run(false)?.summary.end;
+            Some(Deviation::between(
+                &compliant,
+                &rigid,
+                sim.scenario().launch.azimuth_rad,
+            ))
+        };
     Ok(SolveReport {
         result,
         ideal_launch: ideal,
@@ -211,6 +240,7 @@ pub fn solve(
         slices,
         variables,
         build_sheet,
+        nominal_jump,
         montecarlo,
         montecarlo_records,
     })

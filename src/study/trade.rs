@@ -58,8 +58,10 @@ pub struct TradePoint {
     pub deviation: Option<Deviation>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub derived: Option<Derived>,
-    /// The stiffest free launcher joint, N·m/rad (0 for a rigid launcher).
-    pub stiffness_nm_per_rad: f64,
+    /// The stiffest free launcher joint, N·m/rad (0 for a rigid launcher; absent when the design
+    /// could not be built).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_nm_per_rad: Option<f64>,
     /// The launcher's lowest natural frequency loaded with its rounds and empty, Hz.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lowest_mode_loaded_hz: Option<f64>,
@@ -116,8 +118,18 @@ impl Trade {
     pub fn favourable(&self) -> usize {
         self.points
             .iter()
-            .filter(|p| p.ratio.is_some_and(|r| r < 1.0))
+            .filter(|p| p.feasible && p.ratio.is_some_and(|r| r < 1.0))
             .count()
+    }
+
+    /// Whether the best design lies on the grid's border in x and in y.
+    pub fn best_on_edge(&self) -> Option<(bool, bool)> {
+        let b = self.best?;
+        let (i, j) = (b % self.nx(), b / self.nx());
+        Some((
+            self.nx() > 1 && (i == 0 || i + 1 == self.nx()),
+            self.y.values.len() > 1 && (j == 0 || j + 1 == self.y.values.len()),
+        ))
     }
 }
 
@@ -294,7 +306,7 @@ pub fn trade(
         });
         idx
     };
-    let pareto_stiffness = front(&|p| Some(p.stiffness_nm_per_rad));
+    let pareto_stiffness = front(&|p| p.stiffness_nm_per_rad);
     let pareto_deflection = if single {
         front(&|p| p.derived.map(|d| d.max_launcher_deflection_rad))
     } else {
@@ -326,7 +338,7 @@ fn failed(x: f64, y: f64, why: String) -> TradePoint {
         measures: Vec::new(),
         deviation: None,
         derived: None,
-        stiffness_nm_per_rad: 0.0,
+        stiffness_nm_per_rad: None,
         lowest_mode_loaded_hz: None,
         lowest_mode_empty_hz: None,
         constraints: Vec::new(),
@@ -366,11 +378,13 @@ fn point(objective: &ScenarioObjective, x: f64, y: f64, measures: &[Measure]) ->
             .unwrap_or_default(),
         deviation: d.deviation,
         derived: d.derived,
-        stiffness_nm_per_rad: sheet.as_ref().map_or(0.0, |s| {
-            s.joints
-                .iter()
-                .map(|j| j.stiffness_nm_per_rad)
-                .fold(0.0, f64::max)
+        stiffness_nm_per_rad: d.derived.map(|g| g.max_stiffness_nm_per_rad).or_else(|| {
+            sheet.as_ref().map(|s| {
+                s.joints
+                    .iter()
+                    .map(|j| j.stiffness_nm_per_rad)
+                    .fold(0.0, f64::max)
+            })
         }),
         lowest_mode_loaded_hz: sheet.as_ref().and_then(|s| lowest(&s.modes_loaded_hz)),
         lowest_mode_empty_hz: sheet.as_ref().and_then(|s| lowest(&s.modes_empty_hz)),

@@ -15,7 +15,8 @@
 # then found 0 numbers differing in every file, only the new and renamed fields. The nine MRL
 # files were re-recorded again when the aft stop came in (a rocket moves only once its thrust
 # exceeds its weight along the tube: ~1 µs later for the reconstructed MRL detent, relative
-# differences ≤ 2.4e-5; docs/design.md §1.1).
+# differences ≤ 2.4e-5; docs/design.md §1.1). sweep_mrl6_interval.json was re-recorded when grid values
+# came to be rounded to 13 significant digits (relative differences ≤ 7.9e-11).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 top="$(cd "$here/../.." && pwd)"

@@ -426,8 +426,13 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
 
 fn mach_table(fx: &str, x: Option<Vec<f64>>, fy: &str, y: RawCoefficient) -> R<Table1> {
     let (x, y) = match (x, y) {
-        // One number: a table of one entry, held constant at every Mach number.
-        (_, RawCoefficient::Constant(v)) => (vec![0.0], vec![v]),
+        // One number: the same value at every Mach breakpoint (so it shares the grid of the
+        // tables beside it), or a table of one entry when there are no breakpoints.
+        (Some(x), RawCoefficient::Constant(v)) => {
+            let n = x.len();
+            (x, vec![v; n])
+        }
+        (None, RawCoefficient::Constant(v)) => (vec![0.0], vec![v]),
         (Some(x), RawCoefficient::Table(y)) => (x, y),
         (None, RawCoefficient::Table(_)) => {
             return Err(ProblemError::field(
