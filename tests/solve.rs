@@ -496,7 +496,7 @@ fn a_stop_inside_the_global_sample_cuts_the_batch_short() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_during_the_global_sample_returns_within_a_second() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let dir = tempfile::tempdir().unwrap();
     let bin = assert_cmd::cargo::cargo_bin("launchopt");
     // 4096 designs of ~2 ms each: several seconds of global sample on any machine.
@@ -516,25 +516,7 @@ fn ctrl_c_during_the_global_sample_returns_within_a_second() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "finished before the signal"
-    );
-    let pid = i32::try_from(child.id()).unwrap();
-    // SAFETY: sending a signal to our own child process.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
-    let sent = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            sent.elapsed() < Duration::from_secs(10),
-            "no exit 10 s after Ctrl-C"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let took = sent.elapsed();
+    let (status, took) = crate::common::signal_and_wait(&mut child, libc::SIGINT);
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);

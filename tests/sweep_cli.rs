@@ -459,7 +459,7 @@ fn a_zero_rigid_measure_is_an_input_error() {
 #[cfg(unix)]
 #[test]
 fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("s.json");
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("launchopt"))
@@ -475,28 +475,8 @@ fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(2500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "finished before the signal"
-    );
-    // SAFETY: a signal to our own child.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
-    let sent = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            sent.elapsed() < Duration::from_secs(10),
-            "no exit 10 s after SIGTERM"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    assert!(
-        sent.elapsed() < Duration::from_secs(1),
-        "{:?}",
-        sent.elapsed()
-    );
+    let (status, took) = crate::common::signal_and_wait(&mut child, libc::SIGTERM);
+    assert!(took < Duration::from_secs(1), "{took:?}");
     assert_eq!(status.code(), Some(130));
     let v: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(v["interrupted"], Value::Bool(true));

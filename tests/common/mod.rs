@@ -65,3 +65,31 @@ pub fn vacuum() -> Environment {
         pivot_height_m: 0.0,
     }
 }
+
+/// Send `signal` to a running child and wait for it to exit (at most 10 s): its exit status
+/// and how long it took after the signal.
+#[cfg(unix)]
+pub fn signal_and_wait(
+    child: &mut std::process::Child,
+    signal: i32,
+) -> (std::process::ExitStatus, std::time::Duration) {
+    use std::time::{Duration, Instant};
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the signal"
+    );
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: sending a signal to our own child process.
+    assert_eq!(unsafe { libc::kill(pid, signal) }, 0);
+    let sent = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return (s, sent.elapsed());
+        }
+        assert!(
+            sent.elapsed() < Duration::from_secs(10),
+            "no exit 10 s after the signal"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
