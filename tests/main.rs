@@ -6,6 +6,7 @@ mod cochran1980;
 mod cochran1980_sim;
 mod common;
 mod history;
+mod hostile;
 mod interface;
 mod invariants;
 mod layering;

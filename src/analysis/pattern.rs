@@ -85,6 +85,7 @@ pub struct PatternStats {
     /// What remains once the reproducible part is removed rocket by rocket: measured minus the
     /// perfect-rocket ripple's value at the same firing.
     pub random: MotionStats,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub impact: Option<ImpactStats>,
 }
 

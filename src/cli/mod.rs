@@ -434,11 +434,26 @@ fn with_threads(
     match threads {
         None => f(),
         Some(0) => Err(Failure::input("--threads 0: need at least 1 thread")),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Failure::runtime(format!("cannot start {n} threads: {e}")))?
-            .install(f),
+        Some(n) => {
+            // More workers than cores × 4 only adds start-up time: capped, with a warning.
+            let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+            let cap = 4 * cores;
+            let n = if n > cap {
+                use std::io::Write as _;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "warning: --threads {n} is more than 4 × the {cores} core(s): using {cap}"
+                );
+                cap
+            } else {
+                n
+            };
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| Failure::runtime(format!("cannot start {n} threads: {e}")))?
+                .install(f)
+        }
     }
 }
 

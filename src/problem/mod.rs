@@ -39,6 +39,8 @@ pub struct ProblemDoc {
     source: String,
     /// The files this document was read from besides its own: its `base` chain.
     bases: Vec<PathBuf>,
+    /// The dotted keys the problem file itself writes (not inherited from a base).
+    own_keys: Vec<String>,
 }
 
 /// A validated problem: the scenario, and the analysis and design sections.
@@ -138,6 +140,7 @@ impl ProblemDoc {
         };
         overlay(&mut merged.value, doc.value);
         merged.source = doc.source;
+        merged.own_keys = doc.own_keys;
         merged.bases.push(next);
         Ok(merged)
     }
@@ -162,11 +165,13 @@ impl ProblemDoc {
                 message: format!("{source}: not valid TOML{at}: {what}"),
             }
         })?;
+        let own_keys = dotted_keys(&value, "");
         Ok(ProblemDoc {
             value,
             base_dir: base_dir.to_path_buf(),
             source: source.to_string(),
             bases: Vec::new(),
+            own_keys,
         })
     }
 
@@ -250,6 +255,9 @@ impl ProblemDoc {
             };
         }
         table.insert(parts[parts.len() - 1].to_string(), value);
+        if !self.own_keys.iter().any(|k| k == key) {
+            self.own_keys.push(key.to_string());
+        }
         Ok(())
     }
 
@@ -331,6 +339,9 @@ impl ProblemDoc {
     pub fn validate(&self) -> Result<Problem, ProblemError> {
         let raw = schema::deserialize(&self.value, &self.source)?;
         let (mut problem, keys) = build(raw, &self.base_dir)?;
+        problem
+            .warnings
+            .extend(warnings::ignored_keys(&problem.scenario, &self.own_keys));
         if let Some(spec) = problem.dispersion.as_mut() {
             spec.keys = self.key_tolerances(&keys)?;
         }
@@ -454,6 +465,36 @@ fn optional_table(parts: &[&str]) -> bool {
     OPTIONAL_TABLES.contains(&parts.join(".").as_str())
 }
 
+/// `s` with every control character written as its escape (`\u{1b}`, `\r`, `\n`).
+fn printable(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// Every dotted key of a table (tables of tables flattened; arrays are leaves).
+fn dotted_keys(t: &toml::Table, prefix: &str) -> Vec<String> {
+    let mut v = Vec::new();
+    for (k, val) in t {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match val {
+            toml::Value::Table(sub) => v.extend(dotted_keys(sub, &key)),
+            _ => v.push(key),
+        }
+    }
+    v
+}
+
 /// Overlay `top` on `base`: tables merge recursively, every other value replaces.
 fn overlay(base: &mut toml::Table, top: toml::Table) {
     for (k, v) in top {
@@ -493,6 +534,25 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
     let launch = tables::flight::launch(&p.launch, p.kind)?;
     let rail = tables::rail::build(&p.rail, &rocket)?;
     let env = tables::environment::build(p.environment)?;
+    // The rocket must start above the ground plane and not into it.
+    if launch.elevation_rad < 0.0 && env.pivot_height_m == 0.0 {
+        return Err(ProblemError::field(
+            "launch.elevation_deg",
+            format!(
+                "value {} is below the horizon with the pivot on the ground (environment.pivot_height_m = 0): the rocket would fly into the ground (allowed: ≥ 0, or raise the pivot)",
+                check::num((launch.elevation_rad.to_degrees() * 1e9).round() / 1e9)
+            ),
+        ));
+    }
+    if matches!(p.end.condition, tables::flight::EndKind::Impact)
+        && launch.elevation_rad <= 0.0
+        && env.pivot_height_m == 0.0
+    {
+        return Err(ProblemError::field(
+            "launch.elevation_deg",
+            "0 with the pivot on the ground and end.condition = \"impact\": the rocket starts on the ground plane and never rises above it (give an elevation above 0 or environment.pivot_height_m > 0)",
+        ));
+    }
     // The tubes: one on the launch axis for a pivot launcher without [tubes].
     let travel = rail.total_travel_m();
     let (tubes, exit, first_cg_from_pivot) = match (&p.launcher, &p.tubes) {
@@ -569,8 +629,10 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
         None => (None, Vec::new()),
     };
     let mut problem = Problem {
-        name: p.name.unwrap_or_else(|| "unnamed".to_string()),
-        description: p.description.unwrap_or_default(),
+        // Untrusted text reaches terminals and reports: control characters (an escape
+        // sequence, a carriage return) are shown escaped, never sent raw.
+        name: printable(&p.name.unwrap_or_else(|| "unnamed".to_string())),
+        description: printable(&p.description.unwrap_or_default()),
         scenario: Scenario {
             rocket,
             start_in_equilibrium: p.launcher.start_in_equilibrium(),

@@ -59,3 +59,28 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
     }
     w
 }
+
+/// Keys the file itself gives that the chosen model ignores (inherited ones from a `base` are
+/// the base's business): the other atmosphere model's keys.
+pub fn ignored_keys(s: &Scenario, own: &[String]) -> Vec<String> {
+    use crate::model::atmosphere::Atmosphere;
+    let ignored: &[&str] = match s.env.atmosphere {
+        Atmosphere::Constant { .. } => &["environment.site_altitude_m"],
+        Atmosphere::Standard1976 { .. } => {
+            &["environment.density_kgm3", "environment.temperature_k"]
+        }
+    };
+    ignored
+        .iter()
+        .filter(|k| own.iter().any(|o| o == *k))
+        .map(|k| {
+            format!(
+                "{k}: ignored by environment.atmosphere = \"{}\" (it applies to the other model)",
+                match s.env.atmosphere {
+                    Atmosphere::Constant { .. } => "constant",
+                    Atmosphere::Standard1976 { .. } => "us1976",
+                }
+            )
+        })
+        .collect()
+}

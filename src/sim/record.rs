@@ -67,6 +67,7 @@ pub struct RailSummary {
 pub struct Summary {
     pub detent_release_s: f64,
     /// Start of tip-off (forward support leaves), when there is tip-off.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub tipoff_start_s: Option<f64>,
     pub eog: EogSummary,
     /// Motor burnout time (the end of the thrust table), s.

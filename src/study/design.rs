@@ -110,6 +110,12 @@ impl DesignSpec {
                 ));
             }
         }
+        if d.constraints.max_tipoff_angle_rad.is_some() && scenario.rail.tipoff_length_m == 0.0 {
+            return Err(StudyError::field(
+                "design.constraints.max_tipoff_angle_rad",
+                "this launcher has no tip-off (rail.tipoff_length_m = 0): the constraint would bound nothing",
+            ));
+        }
         let pattern = matches!(objective, Dispersion::Pattern(_));
         let robust = match (pattern || montecarlo, d.robust.as_deref()) {
             (true, Some(v)) => {

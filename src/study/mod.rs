@@ -64,6 +64,15 @@ pub struct Study {
     pub design: Option<DesignSpec>,
 }
 
+/// A `--set` value as the user would write it (floats in shortest form: 1e-300, not 300
+/// digits).
+fn short_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(x) => format!("{x:?}"),
+        other => other.to_string(),
+    }
+}
+
 impl Study {
     /// Load a problem file and apply `sets` (dotted key, value) overrides.
     pub fn load(path: &Path, sets: &[(String, toml::Value)]) -> Result<Study, StudyError> {
@@ -78,10 +87,11 @@ impl Study {
                 Some((k, v)) => ProblemError::field(
                     e.field_name(),
                     format!(
-                        "{} (given as --set {k}={v})",
+                        "{} (given as --set {k}={})",
                         e.message()
                             .strip_prefix(&format!("{}: ", doc.source()))
-                            .unwrap_or(e.message())
+                            .unwrap_or(e.message()),
+                        short_value(v)
                     ),
                 ),
                 None => e,

@@ -95,6 +95,11 @@ impl Tabulated {
     pub fn cp_table(&self) -> &Table1 {
         &self.cp_from_nose
     }
+
+    /// C_A vs Mach.
+    pub fn axial_table(&self) -> &Table1 {
+        &self.axial
+    }
 }
 
 impl AeroModel for Tabulated {

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use crate::model::atmosphere::Atmosphere;
 use crate::model::environment::Environment;
 use crate::model::gravity::{Gravity, G0};
-use crate::problem::check::{check, closed, positive};
+use crate::problem::check::{check, closed, open_positive};
 use crate::problem::error::R;
 
 /// `environment.atmosphere`.
@@ -35,12 +35,14 @@ pub enum GravityKind {
 pub struct RawEnvironment {
     #[serde(default)]
     pub atmosphere: AtmosphereKind,
-    #[serde(default = "sea_level_density")]
-    pub density_kgm3: f64,
-    #[serde(default = "sea_level_temperature")]
-    pub temperature_k: f64,
+    /// Constant atmosphere only (default sea level).
     #[serde(default)]
-    pub site_altitude_m: f64,
+    pub density_kgm3: Option<f64>,
+    #[serde(default)]
+    pub temperature_k: Option<f64>,
+    /// US 1976 only.
+    #[serde(default)]
+    pub site_altitude_m: Option<f64>,
     #[serde(default)]
     pub wind_mps: [f64; 3],
     #[serde(default)]
@@ -55,9 +57,9 @@ impl Default for RawEnvironment {
     fn default() -> Self {
         RawEnvironment {
             atmosphere: AtmosphereKind::Constant,
-            density_kgm3: sea_level_density(),
-            temperature_k: sea_level_temperature(),
-            site_altitude_m: 0.0,
+            density_kgm3: None,
+            temperature_k: None,
+            site_altitude_m: None,
             wind_mps: [0.0; 3],
             gravity: GravityKind::Flat,
             g_mps2: g0(),
@@ -77,30 +79,41 @@ fn g0() -> f64 {
 }
 
 pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
-    // Each atmosphere ignores the other's keys, but they must still be sensible numbers.
-    let density = check("environment.density_kgm3", e.density_kgm3, positive());
-    let temperature = check("environment.temperature_k", e.temperature_k, positive());
-    let site_altitude = check(
-        "environment.site_altitude_m",
-        e.site_altitude_m,
-        closed(-500.0, 80_000.0),
-    );
+    // A key of the other model is ignored (a warning says so when the file itself gives it:
+    // `problem::warnings`); it must still be a sensible number.
     let atmosphere = match e.atmosphere {
         AtmosphereKind::Constant => {
-            let a = Atmosphere::Constant {
-                density_kgm3: density?,
-                temperature_k: temperature?,
-            };
-            site_altitude?;
-            a
+            if let Some(h) = e.site_altitude_m {
+                check("environment.site_altitude_m", h, closed(-500.0, 80_000.0))?;
+            }
+            Atmosphere::Constant {
+                density_kgm3: check(
+                    "environment.density_kgm3",
+                    e.density_kgm3.unwrap_or_else(sea_level_density),
+                    open_positive(100.0),
+                )?,
+                // Air between 50 K and 2000 K (the coldest mesopause is ~120 K).
+                temperature_k: check(
+                    "environment.temperature_k",
+                    e.temperature_k.unwrap_or_else(sea_level_temperature),
+                    closed(50.0, 2000.0),
+                )?,
+            }
         }
         AtmosphereKind::Us1976 => {
-            let a = Atmosphere::Standard1976 {
-                site_altitude_m: site_altitude?,
-            };
-            density?;
-            temperature?;
-            a
+            if let Some(d) = e.density_kgm3 {
+                check("environment.density_kgm3", d, open_positive(100.0))?;
+            }
+            if let Some(t) = e.temperature_k {
+                check("environment.temperature_k", t, closed(50.0, 2000.0))?;
+            }
+            Atmosphere::Standard1976 {
+                site_altitude_m: check(
+                    "environment.site_altitude_m",
+                    e.site_altitude_m.unwrap_or(0.0),
+                    closed(-500.0, 80_000.0),
+                )?,
+            }
         }
     };
     for (i, w) in e.wind_mps.iter().enumerate() {
@@ -120,10 +133,12 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
         atmosphere,
         wind_mps: Vector3::from(e.wind_mps),
         gravity,
+        // The ground plane is below (or at) the pivot: a pivot below ground starts the rocket
+        // underground.
         pivot_height_m: check(
             "environment.pivot_height_m",
             e.pivot_height_m,
-            closed(-1000.0, 10_000.0),
+            closed(0.0, 10_000.0),
         )?,
     };
     Ok(env)

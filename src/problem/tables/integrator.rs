@@ -3,7 +3,7 @@
 use serde::Deserialize;
 
 use crate::numerics::{IntegratorSettings, Method, Tolerances};
-use crate::problem::check::{check, positive, Range};
+use crate::problem::check::{check, closed, Range};
 use crate::problem::error::{ProblemError, R};
 
 /// `integrator.method`.
@@ -80,7 +80,8 @@ pub(crate) fn build(ig: RawIntegrator) -> R<IntegratorSettings> {
             },
         )?,
         h_max: match ig.h_max_s {
-            Some(h) => check("integrator.h_max_s", h, positive())?,
+            // Steps below 1e-9 s would take billions of steps (and meet h_min = 1e-14).
+            Some(h) => check("integrator.h_max_s", h, closed(1e-9, 1e6))?,
             None => f64::INFINITY,
         },
         max_steps: if ig.max_steps == 0 {

@@ -50,7 +50,23 @@ pub(crate) fn build(r: &RawRail, rocket: &Rocket) -> R<Rail> {
                 "missing: needed when rail.tipoff_length_m > 0 (position of the aft support on the rocket)",
             ))
         }
-        (_, Some(v)) => check("rail.tipoff_pivot_from_nose_m", v, closed(0.0, rocket.length_m))?,
+        (true, Some(v)) => {
+            let v = check("rail.tipoff_pivot_from_nose_m", v, closed(0.0, rocket.length_m))?;
+            // The rocket tips about its aft support once the forward one has left: a support
+            // ahead of the centre of mass would tip it the wrong way.
+            let cg = rocket.cg_from_nose_m.ignition;
+            if v <= cg {
+                return Err(ProblemError::field(
+                    "rail.tipoff_pivot_from_nose_m",
+                    format!(
+                        "value {v} m is not aft of the centre of mass ({cg} m from the nose at ignition): the aft support must lie behind it (allowed: ({cg}, {}])",
+                        rocket.length_m
+                    ),
+                ));
+            }
+            v
+        }
+        (false, Some(v)) => check("rail.tipoff_pivot_from_nose_m", v, closed(0.0, rocket.length_m))?,
         (false, None) => 0.0,
     };
     let twist = match (r.spin_at_eog_hz, r.twist_m_per_rev) {

@@ -11,7 +11,7 @@ use crate::model::rocket::{Burn, Rocket};
 use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
-use crate::problem::check::{any, check, check_rel, closed, positive, table, Range};
+use crate::problem::check::{any, check, check_rel, closed, open_positive, positive, table, Range};
 use crate::problem::error::{ProblemError, R};
 
 #[derive(Deserialize, Debug, Clone)]
@@ -190,7 +190,12 @@ pub(crate) fn imperfection(im: &RawImperfections) -> R<Imperfection> {
 
 /// The rocket with its imperfection.
 pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
-    let m0 = check("rocket.mass_ignition_kg", r.mass_ignition_kg, positive())?;
+    // Up to 1e7 kg (a Saturn V is 3e6 kg): beyond, the state overflows long before any flight.
+    let m0 = check(
+        "rocket.mass_ignition_kg",
+        r.mass_ignition_kg,
+        open_positive(1e7),
+    )?;
     let mb = check_rel(
         "rocket.mass_burnout_kg",
         r.mass_burnout_kg,
@@ -414,6 +419,12 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
         .map_err(|m| ProblemError::field("rocket.aero.roll_damping_clp", m.to_string()))?,
     )
     .map_err(|m| ProblemError::field("rocket.aero.mach", m.to_string()))?;
+    if aero.axial_table().ys().iter().all(|&c| c < 0.0) {
+        return Err(ProblemError::field(
+            "rocket.aero.axial_force_coeff",
+            "every entry is negative: C_A is positive for drag (a negative axial coefficient pushes the rocket forward)",
+        ));
+    }
     for (i, v) in aero.cp_table().ys().iter().enumerate() {
         check(
             &format!("rocket.aero.cp_from_nose_m[{i}]"),

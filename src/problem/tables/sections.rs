@@ -301,11 +301,16 @@ pub(crate) fn design(r: &RawDesign) -> R<DesignSection> {
         }
     };
     let c = &r.constraints;
+    // A limit divides its constraint value (g = (value − limit)/limit): one of 1e-308 would
+    // make g infinite. Limits are physical quantities well above 1e-9 in their SI units.
     let positive = |field: &str, v: Option<f64>| -> R<Option<f64>> {
         match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => Err(err(
+            Some(x) if !(x.is_finite() && (1e-9..=1e12).contains(&x)) => Err(err(
                 &format!("design.constraints.{field}"),
-                format!("value {x} is outside the allowed range (0, ∞)"),
+                format!(
+                    "value {} is outside the allowed range [1e-9, 1e12]",
+                    crate::problem::check::num(x)
+                ),
             )),
             _ => Ok(v),
         }

@@ -1,0 +1,282 @@
+//! Hostile input and faults: a terminal that cannot be written, outputs aimed at inputs,
+//! silent-wrong inputs now rejected or warned about, untrusted text, and a scan of every
+//! output of every bundled problem for NaN, inf and null.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+const PROBLEM: &str = "problems/cochran1980_nontipoff.toml";
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::cargo_bin("launchopt")
+        .expect("binary")
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().expect("exited, not killed"),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A full disk behind stdout: one line on stderr and exit 1, never a panic (101); the results
+/// asked for with --out are written first.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic_and_loses_no_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("t.json");
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full exists on Linux");
+    let out = std::process::Command::new(assert_cmd::cargo::cargo_bin("launchopt"))
+        .current_dir(root())
+        .args(["simulate", PROBLEM, "--out"])
+        .arg(&json)
+        .stdout(full)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(json.exists(), "the result was lost");
+}
+
+/// Outputs aimed at the input, or two outputs at one path: exit 2 before any work, the input
+/// untouched.
+#[test]
+fn an_output_on_an_input_or_on_another_output_is_refused() {
+    let before = std::fs::read(root().join(PROBLEM)).unwrap();
+    for args in [
+        vec!["simulate", PROBLEM, "--out", PROBLEM],
+        vec!["simulate", PROBLEM, "--csv", PROBLEM],
+        vec![
+            "sweep",
+            PROBLEM,
+            "--param",
+            "launcher.frequency_hz",
+            "--from",
+            "3",
+            "--to",
+            "4",
+            "--step",
+            "1",
+            "--out",
+            "/tmp/launchopt-same.json",
+            "--csv",
+            "/tmp/launchopt-same.json",
+        ],
+        vec![
+            "solve",
+            "problems/cochran1980_solve_frequency.toml",
+            "--out",
+            "problems/cochran1980_solve_frequency.toml",
+        ],
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(
+            err.contains("--out") || err.contains("--csv"),
+            "{args:?}: {err}"
+        );
+    }
+    assert_eq!(std::fs::read(root().join(PROBLEM)).unwrap(), before);
+    // A problem whose base is the output target: the base is an input too.
+    let dir = tempfile::tempdir().unwrap();
+    let base = root().join(PROBLEM);
+    let top = dir.path().join("top.toml");
+    std::fs::write(&top, format!("base = {:?}\n", base.display().to_string())).unwrap();
+    let (code, _, err) = run(&[
+        "simulate",
+        top.to_str().unwrap(),
+        "--out",
+        base.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(std::fs::read(&base).unwrap(), before);
+}
+
+/// Inputs that used to fly to a silently wrong answer: each is an input error naming its key.
+#[test]
+fn silent_wrong_inputs_are_rejected_naming_the_key() {
+    for (sets, key) in [
+        (vec!["launch.elevation_deg=-10"], "launch.elevation_deg"),
+        (
+            vec!["environment.pivot_height_m=-10"],
+            "environment.pivot_height_m",
+        ),
+        (
+            vec!["end.condition=impact", "launch.elevation_deg=0"],
+            "launch.elevation_deg",
+        ),
+        (
+            vec![
+                "rail.tipoff_length_m=0.3",
+                "rail.tipoff_pivot_from_nose_m=0.5",
+            ],
+            "rail.tipoff_pivot_from_nose_m",
+        ),
+        (
+            vec!["rocket.aero.axial_force_coeff=-0.3"],
+            "rocket.aero.axial_force_coeff",
+        ),
+        (
+            vec!["environment.temperature_k=1e-308"],
+            "environment.temperature_k",
+        ),
+        (vec!["integrator.h_max_s=1e-300"], "integrator.h_max_s"),
+        (
+            vec!["rocket.mass_ignition_kg=1e308"],
+            "rocket.mass_ignition_kg",
+        ),
+    ] {
+        let mut args = vec!["simulate", PROBLEM];
+        for s in &sets {
+            args.extend(["--set", s]);
+        }
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{sets:?}: {err}");
+        assert!(err.contains(key), "{sets:?}: {err}");
+        // Numbers in short form, never hundreds of digits.
+        assert!(err.len() < 400, "{sets:?}: {err}");
+    }
+    // A constraint nothing can violate, and a limit that would make g infinite.
+    for (set, key) in [
+        (
+            "design.constraints.max_tipoff_angle_rad=0.01",
+            "max_tipoff_angle_rad",
+        ),
+        (
+            "design.constraints.max_launcher_deflection_rad=1e-308",
+            "max_launcher_deflection_rad",
+        ),
+    ] {
+        let (code, _, err) = run(&[
+            "solve",
+            "problems/cochran1980_solve_frequency.toml",
+            "--set",
+            set,
+        ]);
+        assert_eq!(code, 2, "{set}: {err}");
+        assert!(err.contains(key), "{set}: {err}");
+    }
+}
+
+/// Keys the chosen model ignores are warned about; control characters in names are escaped;
+/// an absurd thread count is capped with a warning.
+#[test]
+fn ignored_keys_untrusted_text_and_thread_counts() {
+    let (code, _, err) = run(&[
+        "simulate",
+        PROBLEM,
+        "--set",
+        "environment.atmosphere=us1976",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: environment.density_kgm3"), "{err}");
+    let (code, out, _) = run(&["simulate", PROBLEM, "--set", "name=\"a\\u001b[31mb\""]);
+    assert_eq!(code, 0);
+    assert!(!out.contains('\u{1b}'), "raw escape printed: {out:?}");
+    assert!(out.contains("\\u{1b}"), "{out}");
+    let (code, _, err) = run(&[
+        "sweep",
+        PROBLEM,
+        "--param",
+        "launcher.frequency_hz",
+        "--from",
+        "3",
+        "--to",
+        "4",
+        "--step",
+        "1",
+        "--threads",
+        "100000",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: --threads 100000"), "{err}");
+}
+
+/// Every JSON and CSV a successful run writes — simulate and linearize on every bundled
+/// problem, sweeps at a few edge settings — holds no NaN, inf or null.
+#[test]
+fn no_nan_inf_or_null_in_any_successful_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = |path: &Path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .find(|w| ["NaN", "nan", "inf", "Infinity", "null"].contains(w))
+            .map(|w| format!("{}: {w}", path.display()))
+    };
+    let mut problems: Vec<PathBuf> = std::fs::read_dir(root().join("problems"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    problems.sort();
+    let mut outputs = Vec::new();
+    for (k, p) in problems.iter().enumerate() {
+        let p = p.to_str().unwrap();
+        let j = dir.path().join(format!("sim{k}.json"));
+        let c = dir.path().join(format!("sim{k}.csv"));
+        let (code, _, err) = run(&[
+            "simulate",
+            p,
+            "--out",
+            j.to_str().unwrap(),
+            "--csv",
+            c.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{p}: {err}");
+        let l = dir.path().join(format!("lin{k}.json"));
+        let (code, _, err) = run(&["linearize", p, "--out", l.to_str().unwrap()]);
+        assert_eq!(code, 0, "{p}: {err}");
+        outputs.extend([j, c, l]);
+    }
+    for (k, extra) in [
+        vec![],
+        vec!["--set", "launcher.damping_ratio=0"],
+        vec!["--set", "rail.spin_at_eog_hz=0"],
+        vec!["--measure", "angular", "--robust", "sampled"],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let j = dir.path().join(format!("sweep{k}.json"));
+        let c = dir.path().join(format!("sweep{k}.csv"));
+        let mut args = vec![
+            "sweep",
+            PROBLEM,
+            "--param",
+            "launcher.frequency_hz",
+            "--from",
+            "2",
+            "--to",
+            "12",
+            "--step",
+            "5",
+            "--out",
+            j.to_str().unwrap(),
+            "--csv",
+            c.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, err) = run(&args);
+        if code == 0 {
+            outputs.extend([j, c]);
+        } else {
+            // A measure that cannot be formed is an input error, and nothing is written.
+            assert_eq!(code, 2, "{args:?}: {err}");
+            assert!(!j.exists() && !c.exists());
+        }
+    }
+    let found: Vec<String> = outputs.iter().filter_map(|p| bad(p)).collect();
+    assert!(found.is_empty(), "{found:?}");
+}
