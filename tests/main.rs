@@ -5,6 +5,7 @@ mod closed_forms;
 mod cochran1980;
 mod cochran1980_sim;
 mod common;
+mod fuzz;
 mod history;
 mod hostile;
 mod interface;
