@@ -171,6 +171,65 @@ fn silent_wrong_inputs_are_rejected_naming_the_key() {
     }
 }
 
+/// Limits are input errors naming the key and the limit, found at once (not minutes later).
+#[test]
+fn limits_are_errors_found_at_once() {
+    let t = std::time::Instant::now();
+    let sweep = |step: &'static str| {
+        vec![
+            "sweep",
+            PROBLEM,
+            "--param",
+            "launcher.frequency_hz",
+            "--from",
+            "1",
+            "--to",
+            "50",
+            "--step",
+            step,
+        ]
+    };
+    for (args, needle) in [
+        (sweep("1e-300"), "at most 100,001"),
+        (sweep("0.0001"), "at most 100,001"),
+        (
+            vec![
+                "simulate",
+                "problems/mrl1977_6in.toml",
+                "--set",
+                "salvo.ripples=10000",
+            ],
+            "salvo.ripples",
+        ),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("big.toml");
+    let n = 100_001;
+    let times: Vec<String> = (0..n).map(|i| format!("{}", i as f64 * 1e-5)).collect();
+    let force: Vec<&str> = (0..n).map(|_| "1000.0").collect();
+    std::fs::write(
+        &big,
+        format!(
+            "base = {:?}\n[rocket.thrust]\ntime_s = [{}]\nforce_n = [{}]\n",
+            root().join(PROBLEM).display().to_string(),
+            times.join(","),
+            force.join(",")
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = run(&["simulate", big.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("rocket.thrust.time_s") && err.contains("at most 100000"),
+        "{err}"
+    );
+    assert!(t.elapsed() < std::time::Duration::from_secs(30));
+}
+
 /// Keys the chosen model ignores are warned about; control characters in names are escaped;
 /// an absurd thread count is capped with a warning.
 #[test]

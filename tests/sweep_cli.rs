@@ -466,7 +466,7 @@ fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
         .arg("sweep")
         .arg(problem())
         .args([
-            "--param", FREQ, "--from", "1", "--to", "50", "--step", "0.002",
+            "--param", FREQ, "--from", "1", "--to", "50", "--step", "0.005",
         ])
         .args(["--threads", "2", "--out"])
         .arg(&json)
@@ -481,5 +481,5 @@ fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
     let v: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(v["interrupted"], Value::Bool(true));
     let n = v["points"].as_array().unwrap().len();
-    assert!(n > 0 && n < 24501, "{n} points");
+    assert!(n > 0 && n < 9801, "{n} points");
 }

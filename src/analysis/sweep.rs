@@ -124,10 +124,18 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, AnalysisError> {
         ));
     }
     let n = ((to - from) / step + 1e-9).floor();
-    if n > 1_000_000.0 {
+    // 100,001 points of a few milliseconds each is minutes of work; more is a typo.
+    if n > 100_000.0 {
         return Err(AnalysisError::setting(
             "--step",
-            format!("the sweep grid has {} points (at most 1,000,001)", n + 1.0),
+            format!(
+                "the sweep grid has {} points (at most 100,001)",
+                if n < 1e15 {
+                    format!("{}", n + 1.0)
+                } else {
+                    format!("{:e}", n + 1.0)
+                }
+            ),
         ));
     }
     // Each value rounded to 13 significant digits: 1 + 8 × 0.25 is 3, not 2.9999999999999996.
@@ -187,14 +195,15 @@ pub fn sweep_until(
     let problem = doc.validate()?;
     settings.measure.check(&problem.scenario, "--measure")?;
     // Validate every point before flying any: a bad value fails the sweep up front.
-    let scenarios: Vec<Scenario> = values
-        .iter()
-        .map(|&v| {
-            doc.with(param, v)
-                .and_then(|d| d.validate())
-                .map(|p| p.scenario)
-        })
-        .collect::<Result<_, _>>()?;
+    // (A stop during this check leaves the points not yet checked out: it is interrupted.)
+    let mut scenarios: Vec<Scenario> = Vec::with_capacity(values.len());
+    for &v in values {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        scenarios.push(doc.with(param, v).and_then(|d| d.validate())?.scenario);
+    }
+    let values = &values[..scenarios.len()];
     let base = Simulator::new(problem.scenario)?;
     match settings.measure {
         Dispersion::Deviation(m) => Ok(Sweep::Deviation(deviation_sweep(
@@ -337,7 +346,7 @@ fn deviation_sweep(
             }))
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
-    let interrupted = points.iter().any(Option::is_none);
+    let interrupted = stop.load(Ordering::Relaxed) || points.iter().any(Option::is_none);
     let points: Vec<DeviationPoint> = points.into_iter().flatten().collect();
     Ok(DeviationSweep {
         param: param.to_string(),
@@ -392,7 +401,7 @@ fn pattern_sweep(
             }))
         })
         .collect::<Result<Vec<_>, AnalysisError>>()?;
-    let interrupted = points.iter().any(Option::is_none);
+    let interrupted = stop.load(Ordering::Relaxed) || points.iter().any(Option::is_none);
     let points: Vec<PatternPoint> = points.into_iter().flatten().collect();
     Ok(PatternSweep {
         problem: name.to_string(),

@@ -69,7 +69,7 @@ enum Command {
         /// Last value of the grid (inclusive, when on the grid).
         #[arg(long, allow_negative_numbers = true)]
         to: f64,
-        /// Grid spacing (> 0; at most 1,000,001 points).
+        /// Grid spacing (> 0; at most 100,001 points).
         #[arg(long)]
         step: f64,
         /// One round: psi_w, gamma, angular, lateral, y or z; at an impact or range end also

@@ -109,7 +109,16 @@ pub(crate) fn check_rel(field: &str, v: f64, r: Range, note: &str) -> R<f64> {
 }
 
 /// A table y(x) from two problem keys.
+/// Breakpoints a table may have (a thrust curve sampled at 10 kHz for 10 s).
+pub const MAX_BREAKPOINTS: usize = 100_000;
+
 pub(crate) fn table(field_x: &str, x: Vec<f64>, field_y: &str, y: Vec<f64>) -> R<Table1> {
+    if x.len() > MAX_BREAKPOINTS {
+        return Err(ProblemError::field(
+            field_x,
+            format!("has {} entries (at most {MAX_BREAKPOINTS})", x.len()),
+        ));
+    }
     if x.len() != y.len() {
         return Err(ProblemError::field(
             field_y,

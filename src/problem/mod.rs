@@ -82,6 +82,18 @@ impl ProblemDoc {
     /// on one of them is a cycle, reported once with the whole chain).
     fn load_chain(path: &Path, chain: &mut Vec<PathBuf>) -> Result<ProblemDoc, ProblemError> {
         let depth = chain.len();
+        // A problem file is a few kilobytes; 16 MB is refused before it is read.
+        if let Ok(m) = std::fs::metadata(path) {
+            if m.len() > MAX_FILE_BYTES {
+                return Err(ProblemError::file(
+                    path,
+                    format!(
+                        "the problem file is {} bytes (at most {MAX_FILE_BYTES})",
+                        m.len()
+                    ),
+                ));
+            }
+        }
         let text = std::fs::read_to_string(path)
             .map_err(|e| ProblemError::file(path, format!("cannot read the problem file: {e}")))?;
         let base_dir = path
@@ -445,6 +457,9 @@ impl ProblemDoc {
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     }
 }
+
+/// The largest problem file read, bytes.
+pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Tables a problem may leave out, which `--set` creates when it sets one of their keys (a
 /// misspelt table is still an error).

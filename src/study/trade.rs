@@ -134,7 +134,7 @@ impl Trade {
 }
 
 /// Grids larger than this are refused (a trade is a picture, not a search).
-pub const MAX_DESIGNS: usize = 250_000;
+pub const MAX_DESIGNS: usize = 100_001;
 
 /// The design objective of a trade: the problem's `[design]` choices (basis, measure,
 /// robustness, constraints) with the two axes as its variables.

@@ -140,6 +140,9 @@ pub fn report_order(rows: usize, columns: &[f64]) -> Vec<usize> {
 
 /// The tubes of `[tubes]`, and the muzzle (exit travel) when given; `travel_at_eog_m` is the
 /// rail travel at the last contact (the muzzle must be beyond it).
+/// Rounds a problem may fire in all (ripples × rounds per ripple).
+pub const MAX_ROUNDS_FIRED: u64 = 50_000;
+
 pub(crate) fn tubes(
     t: &RawTubes,
     rocket: &Rocket,
@@ -308,12 +311,16 @@ pub(crate) fn rounds(
     };
     // One round has no interval (the value is checked, then has no effect).
     let interval = if order.len() == 1 { 0.0 } else { interval };
-    if sv.ripples == 0 || sv.ripples > 10_000 {
+    // Every round of every ripple is a flight: 50,000 flights take about ten seconds.
+    let fired = sv.ripples.saturating_mul(order.len() as u64);
+    if fired > MAX_ROUNDS_FIRED {
         return Err(ProblemError::field(
             "salvo.ripples",
             format!(
-                "value {} is outside the allowed range [1, 10000]",
-                sv.ripples
+                "{} ripples of {} rounds fire {fired} rounds (at most {MAX_ROUNDS_FIRED}: allowed ripples ≤ {})",
+                sv.ripples,
+                order.len(),
+                MAX_ROUNDS_FIRED / order.len() as u64
             ),
         ));
     }
