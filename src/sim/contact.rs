@@ -35,8 +35,11 @@ pub fn release_time(thrust: &ThrustCurve, detent_force_n: f64) -> Result<f64, Si
 
 /// The first time at or after `t0` the thrust exceeds the rocket's weight along the rail,
 /// m(t)·g_back (an aft stop holds the rocket until then: it cannot slide back down the rail).
-/// The thrust table is piecewise linear and the mass nearly constant over a knot interval, so
-/// the crossing is bracketed by the knots and refined by bisection to 1e-12 s.
+/// The axial balance on the rail, T(t) − m(t) g·(−x̂_rail) ≥ 0 (the rail carries the lateral
+/// load; docs/design.md §1.1 — the same condition as the reconstructed MRL detent of §5.2,
+/// which holds the rocket until the thrust exceeds its weight along the tube). The thrust table is piecewise linear and the
+/// mass nearly constant over a knot interval, so the crossing is bracketed by the knots and
+/// refined by bisection to 1e-12 s.
 fn clear_of_weight(rocket: &Rocket, g_back: f64, t0: f64) -> Result<f64, SimError> {
     let net = |t: f64| rocket.thrust.force(t) - rocket.mass_state(t).mass * g_back;
     if net(t0) >= 0.0 {

@@ -143,7 +143,11 @@ pub struct AirData {
     pub altitude_m: f64,
 }
 
-/// Air data at earth-frame position `r`, velocity `v`, attitude `rot` (body → E).
+/// Air data at earth-frame position `r`, velocity `v`, attitude `rot` (body → E): the
+/// air-relative velocity V_a = v − wind in body axes, total angle of attack
+/// α_t = acos(u_a / |V_a|) between it and the body axis x_b, Mach |V_a| / a and dynamic pressure
+/// q = ½ρ|V_a|² — the quantities of the aerodynamic model (Duncan eqs. 30–32; Cochran 1980
+/// App. A, eqs., which use the same V_a).
 pub fn air_data(
     env: &Environment,
     r: &Vector3<f64>,
@@ -341,7 +345,11 @@ pub(crate) struct Recorder {
 }
 
 /// The time in [t0, t1] where the cubic Hermite interpolant of a height h (with rates ḣ0 ≥ 0 ≥
-/// ḣ1 at the ends) has zero rate, and the height there.
+/// ḣ1 at the ends) has zero rate, and the height there. The interpolant is the standard
+/// two-point cubic Hermite form h(s) = H00 h0 + H10 Δt ḣ0 + H01 h1 + H11 Δt ḣ1 with
+/// H00 = 2s³ − 3s² + 1, H10 = s³ − 2s² + s, H01 = −2s³ + 3s², H11 = s³ − s² (Hairer, Nørsett &
+/// Wanner, *Solving ODEs I*, §II.6, the dense output of order 3 from end values and slopes);
+/// exact for a vacuum coast, where h is quadratic in t.
 fn hermite_top(t0: f64, h0: f64, d0: f64, t1: f64, h1: f64, d1: f64) -> (f64, f64) {
     let dt = t1 - t0;
     if dt <= 0.0 {
@@ -546,5 +554,60 @@ impl Recorder {
             travel_m: None,
             launcher: BTreeMap::new(),
         });
+    }
+}
+
+#[cfg(test)]
+mod air_and_apogee_tests {
+    use super::*;
+    use crate::model::atmosphere::Atmosphere;
+    use crate::model::gravity::Gravity;
+
+    fn env(wind: [f64; 3]) -> Environment {
+        Environment {
+            atmosphere: Atmosphere::Constant {
+                density_kgm3: 1.2,
+                temperature_k: 288.15,
+            },
+            wind_mps: Vector3::from(wind),
+            gravity: Gravity::Flat { g: 9.80665 },
+            pivot_height_m: 5.0,
+        }
+    }
+
+    /// Body along x_E: a velocity 10 m/s down (z) at 100 m/s forward has α_t = atan(0.1); a
+    /// head wind adds to the air speed; a body turned backwards sees α_t = π − atan(0.1).
+    #[test]
+    fn air_data_from_the_air_relative_velocity() {
+        let e = env([0.0; 3]);
+        let (r, v) = (
+            Vector3::new(0.0, 0.0, -20.0),
+            Vector3::new(100.0, 0.0, 10.0),
+        );
+        let a = air_data(&e, &r, &v, &Matrix3::identity());
+        assert!((a.alpha_total_rad - 0.1f64.atan()).abs() < 1e-12);
+        let speed2 = 100.0f64 * 100.0 + 10.0 * 10.0;
+        assert!((a.dynamic_pressure_pa - 0.6 * speed2).abs() < 1e-9);
+        assert!((a.mach - speed2.sqrt() / (1.4f64 * 287.052_87 * 288.15).sqrt()).abs() < 1e-12);
+        assert_eq!(a.altitude_m, 25.0);
+        let back = Matrix3::from_diagonal(&Vector3::new(-1.0, -1.0, 1.0));
+        let b = air_data(&e, &r, &v, &back);
+        assert!((b.alpha_total_rad - (std::f64::consts::PI - 0.1f64.atan())).abs() < 1e-12);
+        let w = air_data(&env([-20.0, 0.0, 0.0]), &r, &v, &Matrix3::identity());
+        assert!((w.dynamic_pressure_pa - 0.6 * (120.0f64 * 120.0 + 100.0)).abs() < 1e-9);
+    }
+
+    /// On a parabola h = h_a − ½g(t − t_a)² the interpolant is exact: the top is found from
+    /// any bracketing pair of points, also when the top is near an end.
+    #[test]
+    fn hermite_top_is_exact_on_a_parabola() {
+        let (ta, ha, g) = (3.7, 1234.5, 9.80665);
+        let h = |t: f64| ha - 0.5 * g * (t - ta) * (t - ta);
+        let d = |t: f64| -g * (t - ta);
+        for (t0, t1) in [(3.0, 4.0), (3.69, 5.0), (1.0, 3.71), (3.7, 3.8)] {
+            let (t, top) = hermite_top(t0, h(t0), d(t0), t1, h(t1), d(t1));
+            assert!((t - ta).abs() < 1e-9, "{t0}..{t1}: {t}");
+            assert!((top - ha).abs() < 1e-7, "{t0}..{t1}: {top}");
+        }
     }
 }
