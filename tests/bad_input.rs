@@ -231,6 +231,37 @@ fn check_case(c: &Case) -> Vec<String> {
 
 fn cases() -> Vec<Case> {
     let mut v = vec![
+        // ---- several errors in one file: all reported together ----
+        case(
+            "range errors in four tables",
+            &[
+                Replace("mass_ignition_kg =", "mass_ignition_kg = -3.0"),
+                Replace("elevation_deg =", "elevation_deg = 400.0"),
+                Replace("rtol =", "rtol = -1.0"),
+                Replace("time_s  =", "time_s  = [0.0, 0.05, 0.05]"),
+            ],
+            &[
+                "4 errors in the problem",
+                "rocket.mass_ignition_kg: value -3 ",
+                "launch.elevation_deg: value 400 ",
+                "integrator.rtol: value -1 ",
+                "rocket.thrust.force_n: has 12 entries but rocket.thrust.time_s has 3",
+            ],
+        ),
+        case(
+            "schema errors in three tables",
+            &[
+                Replace("mass_ignition_kg =", "mass_ignition_kg = \"heavy\""),
+                Replace("elevation_deg =", "elevation_deg = true"),
+                InsertAfter("rtol =", "bogus_tol = 1.0"),
+            ],
+            &[
+                "3 errors in the problem",
+                "rocket.mass_ignition_kg",
+                "launch.elevation_deg",
+                "integrator.bogus_tol",
+            ],
+        ),
         // ---- schema: missing, unknown and mistyped keys (serde) ----
         case(
             "missing required field",

@@ -59,7 +59,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             .with(a.param, x)
             .and_then(|d| d.validate())
             .map_err(|e| {
-                let msg = if e.field_name() == a.param {
+                let msg = if e.errors().len() == 1 && e.field_name() == a.param {
                     e.message()
                         .strip_prefix(&format!("{}: ", study.doc.source()))
                         .unwrap_or(e.message())

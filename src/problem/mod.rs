@@ -22,6 +22,7 @@ use crate::model::rounds::Tube;
 use crate::model::scenario::Scenario;
 use check::{check, closed};
 pub use error::ProblemError;
+use error::{Errors, R};
 use schema::RawProblem;
 use tables::dispersion::{key_distribution, key_tolerance, RawKey};
 use tables::launcher::RawLauncher;
@@ -544,105 +545,88 @@ fn end_value(v: f64, dv: f64) -> String {
 /// Validate every table into the scenario (and `[dispersion]` but for its generic keys,
 /// returned for [`ProblemDoc::validate`] to check against the document).
 fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), ProblemError> {
-    let imperfection = tables::rocket::imperfection(&p.imperfections)?;
-    let rocket = tables::rocket::build(p.rocket, imperfection, base_dir)?;
-    let launch = tables::flight::launch(&p.launch, p.kind)?;
-    let rail = tables::rail::build(&p.rail, &rocket)?;
-    let env = tables::environment::build(p.environment)?;
-    // The rocket must start above the ground plane and not into it.
-    if launch.elevation_rad < 0.0 && env.pivot_height_m == 0.0 {
-        return Err(ProblemError::field(
-            "launch.elevation_deg",
-            format!(
-                "value {} is below the horizon with the pivot on the ground (environment.pivot_height_m = 0): the rocket would fly into the ground (allowed: ≥ 0, or raise the pivot)",
-                check::num((launch.elevation_rad.to_degrees() * 1e9).round() / 1e9)
-            ),
-        ));
+    // Every table is checked, and the errors of all of them reported together; a table whose
+    // inputs failed is skipped (its errors would only repeat theirs).
+    let mut errs = Errors::default();
+    let imperfection = errs.take(tables::rocket::imperfection(&p.imperfections));
+    let rocket = errs.take(tables::rocket::build(
+        p.rocket,
+        imperfection.unwrap_or_default(),
+        base_dir,
+    ));
+    let launch = errs.take(tables::flight::launch(&p.launch, p.kind));
+    let rail = rocket
+        .as_ref()
+        .and_then(|r| errs.take(tables::rail::build(&p.rail, r)));
+    let env = errs.take(tables::environment::build(p.environment));
+    let end = errs.take(tables::flight::end(&p.end));
+    let integrator = errs.take(tables::integrator::build(p.integrator));
+    let analysis = errs.take(tables::sections::analysis(&p.analysis));
+    let design = errs.take(p.design.as_ref().map(tables::sections::design).transpose());
+    let dispersion = errs.take(match &p.dispersion {
+        Some(d) => tables::dispersion::build(d).map(|(spec, keys)| (Some(spec), keys)),
+        None => Ok((None, Vec::new())),
+    });
+    if let (Some(launch), Some(env)) = (&launch, &env) {
+        errs.take(ground_start(launch, env, &p.end));
     }
-    if matches!(p.end.condition, tables::flight::EndKind::Impact)
-        && launch.elevation_rad <= 0.0
-        && env.pivot_height_m == 0.0
-    {
-        return Err(ProblemError::field(
-            "launch.elevation_deg",
-            "0 with the pivot on the ground and end.condition = \"impact\": the rocket starts on the ground plane and never rises above it (give an elevation above 0 or environment.pivot_height_m > 0)",
-        ));
-    }
-    // The tubes: one on the launch axis for a pivot launcher without [tubes].
-    let travel = rail.total_travel_m();
-    let (tubes, exit, first_cg_from_pivot) = match (&p.launcher, &p.tubes) {
-        (RawLauncher::Pivot(l), None) => {
-            let d = l.pivot_to_cg_m.ok_or_else(|| {
-                ProblemError::field(
-                    "launcher.pivot_to_cg_m",
-                    "missing: the rocket's centre of mass aft of the pivot (or give a [tubes] table)",
-                )
-            })?;
-            let d = check("launcher.pivot_to_cg_m", d, closed(-1000.0, 1000.0))?;
-            // The nose on the launch axis at ignition: the CG is pivot_to_cg aft of O.
-            let start = Vector3::new(-d + rocket.cg_from_nose_m.ignition, 0.0, 0.0);
-            let tube = Tube {
-                breech_m: start - Vector3::new(rocket.length_m, 0.0, 0.0),
-                rail_start_m: start,
-            };
-            (vec![tube], None, d)
-        }
-        (RawLauncher::Pivot(l), Some(t)) => {
-            if l.pivot_to_cg_m.is_some() {
-                return Err(ProblemError::field(
-                    "launcher.pivot_to_cg_m",
-                    "give either launcher.pivot_to_cg_m (one tube on the launch axis) or a [tubes] table, not both",
-                ));
-            }
-            let (tubes, exit) = tables::rounds::tubes(t, &rocket, travel)?;
-            let d = tubes[0].carried_rocket(&rocket).cm_m.norm();
-            (tubes, exit, d)
-        }
-        (RawLauncher::Vehicle(_), None) => return Err(ProblemError::field(
-            "tubes",
-            "missing: a vehicle launcher needs a [tubes] table (where its rounds sit in the pod)",
+    let placed = match (&rocket, &rail) {
+        (Some(rocket), Some(rail)) => errs.take(place_rounds(
+            &p.launcher,
+            p.tubes.as_ref(),
+            p.salvo.as_ref(),
+            rocket,
+            rail,
         )),
-        (RawLauncher::Vehicle(_), Some(t)) => {
-            let (tubes, exit) = tables::rounds::tubes(t, &rocket, travel)?;
-            (tubes, exit, 0.0)
-        }
+        _ => None,
     };
-    let pattern = p
-        .tubes
-        .as_ref()
-        .map(|t| (t.row_heights_m.len(), t.column_offsets_m.as_slice()));
-    let rounds = tables::rounds::rounds(tubes, pattern, exit, p.salvo.as_ref())?;
-    let nominal = rocket.without_imperfections();
-    let carried: Vec<_> = rounds
-        .tubes
-        .iter()
-        .map(|t| t.carried_rocket(&nominal))
-        .collect();
-    let launcher = match &p.launcher {
-        RawLauncher::Pivot(l) => {
-            LauncherModel::Pivot(tables::launcher::pivot(l, &rocket, first_cg_from_pivot)?)
+    let launcher = match (&rocket, &launch, &placed) {
+        (Some(rocket), Some(launch), Some((rounds, first_cg_from_pivot))) => {
+            let nominal = rocket.without_imperfections();
+            let carried: Vec<_> = rounds
+                .tubes
+                .iter()
+                .map(|t| t.carried_rocket(&nominal))
+                .collect();
+            errs.take(match &p.launcher {
+                RawLauncher::Pivot(l) => tables::launcher::pivot(l, rocket, *first_cg_from_pivot)
+                    .map(LauncherModel::Pivot),
+                RawLauncher::Vehicle(l) => {
+                    tables::launcher::vehicle(l, launch.elevation_rad, &carried)
+                        .map(LauncherModel::Vehicle)
+                }
+            })
         }
-        RawLauncher::Vehicle(l) => LauncherModel::Vehicle(tables::launcher::vehicle(
-            l,
-            launch.elevation_rad,
-            &carried,
-        )?),
+        _ => None,
     };
-    let (end, max_time_s) = tables::flight::end(&p.end)?;
-    let integrator = tables::integrator::build(p.integrator)?;
-    let analysis = tables::sections::analysis(&p.analysis)?;
-    let design = p
-        .design
-        .as_ref()
-        .map(tables::sections::design)
-        .transpose()?;
-    let (dispersion, keys) = match &p.dispersion {
-        Some(d) => {
-            let (spec, keys) = tables::dispersion::build(d)?;
-            (Some(spec), keys)
-        }
-        None => (None, Vec::new()),
-    };
+    let all = (|| {
+        Some((
+            rocket?,
+            launch?,
+            rail?,
+            env?,
+            end?,
+            integrator?,
+            analysis?,
+            design?,
+            dispersion?,
+            placed?,
+            launcher?,
+        ))
+    })();
+    let (
+        rocket,
+        launch,
+        rail,
+        env,
+        (end, max_time_s),
+        integrator,
+        analysis,
+        design,
+        (dispersion, keys),
+        (rounds, _),
+        launcher,
+    ) = errs.finish(all)?;
     let mut problem = Problem {
         // Untrusted text reaches terminals and reports: control characters (an escape
         // sequence, a carriage return) are shown escaped, never sent raw.
@@ -668,4 +652,83 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
     };
     problem.warnings = warnings::warnings(&problem.scenario);
     Ok((problem, keys))
+}
+
+/// The rocket must start above the ground plane and not into it.
+fn ground_start(
+    launch: &crate::model::launch::Launch,
+    env: &crate::model::environment::Environment,
+    end: &tables::flight::RawEnd,
+) -> R<()> {
+    if launch.elevation_rad < 0.0 && env.pivot_height_m == 0.0 {
+        return Err(ProblemError::field(
+            "launch.elevation_deg",
+            format!(
+                "value {} is below the horizon with the pivot on the ground (environment.pivot_height_m = 0): the rocket would fly into the ground (allowed: ≥ 0, or raise the pivot)",
+                check::num((launch.elevation_rad.to_degrees() * 1e9).round() / 1e9)
+            ),
+        ));
+    }
+    if matches!(end.condition, tables::flight::EndKind::Impact)
+        && launch.elevation_rad <= 0.0
+        && env.pivot_height_m == 0.0
+    {
+        return Err(ProblemError::field(
+            "launch.elevation_deg",
+            "0 with the pivot on the ground and end.condition = \"impact\": the rocket starts on the ground plane and never rises above it (give an elevation above 0 or environment.pivot_height_m > 0)",
+        ));
+    }
+    Ok(())
+}
+
+/// The tubes (one on the launch axis for a pivot launcher without `[tubes]`) and the rounds
+/// fired from them; with the distance of the first round's CG from the pivot.
+fn place_rounds(
+    launcher: &RawLauncher,
+    raw_tubes: Option<&tables::rounds::RawTubes>,
+    salvo: Option<&tables::rounds::RawSalvo>,
+    rocket: &crate::model::rocket::Rocket,
+    rail: &crate::model::rail::Rail,
+) -> R<(crate::model::rounds::Rounds, f64)> {
+    let travel = rail.total_travel_m();
+    let (tubes, exit, first_cg_from_pivot) = match (launcher, raw_tubes) {
+        (RawLauncher::Pivot(l), None) => {
+            let d = l.pivot_to_cg_m.ok_or_else(|| {
+                ProblemError::field(
+                    "launcher.pivot_to_cg_m",
+                    "missing: the rocket's centre of mass aft of the pivot (or give a [tubes] table)",
+                )
+            })?;
+            let d = check("launcher.pivot_to_cg_m", d, closed(-1000.0, 1000.0))?;
+            // The nose on the launch axis at ignition: the CG is pivot_to_cg aft of O.
+            let start = Vector3::new(-d + rocket.cg_from_nose_m.ignition, 0.0, 0.0);
+            let tube = Tube {
+                breech_m: start - Vector3::new(rocket.length_m, 0.0, 0.0),
+                rail_start_m: start,
+            };
+            (vec![tube], None, d)
+        }
+        (RawLauncher::Pivot(l), Some(t)) => {
+            if l.pivot_to_cg_m.is_some() {
+                return Err(ProblemError::field(
+                    "launcher.pivot_to_cg_m",
+                    "give either launcher.pivot_to_cg_m (one tube on the launch axis) or a [tubes] table, not both",
+                ));
+            }
+            let (tubes, exit) = tables::rounds::tubes(t, rocket, travel)?;
+            let d = tubes[0].carried_rocket(rocket).cm_m.norm();
+            (tubes, exit, d)
+        }
+        (RawLauncher::Vehicle(_), None) => return Err(ProblemError::field(
+            "tubes",
+            "missing: a vehicle launcher needs a [tubes] table (where its rounds sit in the pod)",
+        )),
+        (RawLauncher::Vehicle(_), Some(t)) => {
+            let (tubes, exit) = tables::rounds::tubes(t, rocket, travel)?;
+            (tubes, exit, 0.0)
+        }
+    };
+    let pattern = raw_tubes.map(|t| (t.row_heights_m.len(), t.column_offsets_m.as_slice()));
+    let rounds = tables::rounds::rounds(tubes, pattern, exit, salvo)?;
+    Ok((rounds, first_cg_from_pivot))
 }

@@ -5,7 +5,7 @@
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
-use super::error::ProblemError;
+use super::error::{Errors, ProblemError};
 use super::tables::dispersion::RawDispersion;
 use super::tables::environment::RawEnvironment;
 use super::tables::flight::{RawEnd, RawLaunch};
@@ -16,37 +16,26 @@ use super::tables::rocket::{RawImperfections, RawRocket};
 use super::tables::rounds::{RawSalvo, RawTubes};
 use super::tables::sections::{RawAnalysis, RawDesign, RawReport};
 
-#[derive(Deserialize, Debug, Clone)]
-#[serde(deny_unknown_fields)]
-struct RawDocument<L> {
-    #[serde(default)]
-    name: Option<String>,
-    #[serde(default)]
-    description: Option<String>,
-    rocket: RawRocket,
-    #[serde(default)]
-    imperfections: RawImperfections,
-    launcher: L,
-    rail: RawRail,
-    #[serde(default)]
-    tubes: Option<RawTubes>,
-    #[serde(default)]
-    salvo: Option<RawSalvo>,
-    #[serde(default)]
-    environment: RawEnvironment,
-    launch: RawLaunch,
-    end: RawEnd,
-    #[serde(default)]
-    integrator: RawIntegrator,
-    #[serde(default)]
-    analysis: RawAnalysis,
-    #[serde(default)]
-    design: Option<RawDesign>,
-    #[serde(default)]
-    dispersion: Option<RawDispersion>,
-    #[serde(default)]
-    report: RawReport,
-}
+/// The top-level keys of a problem file (each table read on its own, so that errors in
+/// several tables are reported together).
+const TOP_KEYS: [&str; 16] = [
+    "name",
+    "description",
+    "rocket",
+    "imperfections",
+    "launcher",
+    "rail",
+    "tubes",
+    "salvo",
+    "environment",
+    "launch",
+    "end",
+    "integrator",
+    "analysis",
+    "design",
+    "dispersion",
+    "report",
+];
 
 /// A problem file as written.
 #[derive(Debug, Clone)]
@@ -68,34 +57,6 @@ pub struct RawProblem {
     pub design: Option<RawDesign>,
     pub dispersion: Option<RawDispersion>,
     pub report: RawReport,
-}
-
-impl<L> RawDocument<L> {
-    fn into_problem(
-        self,
-        kind: LauncherKind,
-        launcher: impl FnOnce(L) -> RawLauncher,
-    ) -> RawProblem {
-        RawProblem {
-            name: self.name,
-            description: self.description,
-            rocket: self.rocket,
-            imperfections: self.imperfections,
-            kind,
-            launcher: launcher(self.launcher),
-            rail: self.rail,
-            tubes: self.tubes,
-            salvo: self.salvo,
-            environment: self.environment,
-            launch: self.launch,
-            end: self.end,
-            integrator: self.integrator,
-            analysis: self.analysis,
-            design: self.design,
-            dispersion: self.dispersion,
-            report: self.report,
-        }
-    }
 }
 
 /// Keys that moved when the single-rocket and salvo schemas became one: (old key, new key).
@@ -133,11 +94,17 @@ fn has_key(doc: &toml::Table, dotted: &str) -> bool {
 pub(crate) fn path_error(
     e: serde_path_to_error::Error<toml::de::Error>,
     source: &str,
+    prefix: &str,
 ) -> ProblemError {
     let path = e.path().to_string();
     let inner = e.into_inner();
     let msg = unknown_variant(inner.message());
-    let mut field = if path == "." { String::new() } else { path };
+    let mut field = match (path.as_str(), prefix) {
+        (".", p) => p.to_string(),
+        (p, "") => p.to_string(),
+        (p, pre) if p.starts_with('[') => format!("{pre}{p}"),
+        (p, pre) => format!("{pre}.{p}"),
+    };
     // For a missing field serde reports the enclosing table; name the field itself.
     if let Some(name) = msg
         .strip_prefix("missing field `")
@@ -172,51 +139,139 @@ fn unknown_variant(msg: &str) -> String {
     format!("'{name}' is not allowed (allowed: {})", allowed.join(", "))
 }
 
-fn read<T: DeserializeOwned>(value: toml::Value, source: &str) -> Result<T, ProblemError> {
-    serde_path_to_error::deserialize(value).map_err(|e| path_error(e, source))
+fn read<T: DeserializeOwned>(
+    value: toml::Value,
+    source: &str,
+    at: &str,
+) -> Result<T, ProblemError> {
+    serde_path_to_error::deserialize(value).map_err(|e| path_error(e, source, at))
 }
 
-/// Read a problem document.
+/// The top-level table `key`: `Ok(None)` when the file does not give it.
+fn section<T: DeserializeOwned>(
+    doc: &toml::Table,
+    key: &str,
+    source: &str,
+) -> Result<Option<T>, ProblemError> {
+    doc.get(key)
+        .map(|v| read::<T>(v.clone(), source, key))
+        .transpose()
+}
+
+/// A table the file must give.
+fn required<T: DeserializeOwned>(
+    doc: &toml::Table,
+    key: &str,
+    source: &str,
+) -> Result<T, ProblemError> {
+    section(doc, key, source)?.ok_or_else(|| {
+        ProblemError::field(
+            key,
+            format!("{source}: missing field `{key}` (the [{key}] table is required)"),
+        )
+    })
+}
+
+/// A table with defaults for every key.
+fn defaulted<T: DeserializeOwned + Default>(
+    doc: &toml::Table,
+    key: &str,
+    source: &str,
+) -> Result<T, ProblemError> {
+    Ok(section(doc, key, source)?.unwrap_or_default())
+}
+
+/// Read a problem document: every table on its own, and the errors of all of them together.
 pub fn deserialize(doc: &toml::Table, source: &str) -> Result<RawProblem, ProblemError> {
+    let mut errs = Errors::default();
     for (old, new) in MOVED {
         if has_key(doc, old) {
-            return Err(ProblemError::field(
+            errs.push(ProblemError::field(
                 old,
                 format!("{source}: this key is now {new} (one schema for every launcher: the rail keys are in [rail], the aim in [launch], the end of each flight in [end])"),
             ));
         }
     }
-    let mut doc = doc.clone();
-    let kind = match doc.get_mut("launcher") {
+    for k in doc.keys() {
+        if !TOP_KEYS.contains(&k.as_str()) {
+            let expected: Vec<String> = TOP_KEYS.iter().map(|t| format!("`{t}`")).collect();
+            errs.push(ProblemError::field(
+                k,
+                format!(
+                    "{source}: unknown field `{k}`, expected one of {}",
+                    expected.join(", ")
+                ),
+            ));
+        }
+    }
+    let mut launcher_table = doc.get("launcher").cloned();
+    let kind = match launcher_table.as_mut() {
         Some(toml::Value::Table(l)) => match l.remove("kind") {
             Some(k) => {
-                let mut t = toml::Table::new();
-                t.insert("kind".to_string(), k);
                 #[derive(Deserialize)]
                 struct Kind {
                     kind: LauncherKind,
                 }
-                let mut wrapper = toml::Table::new();
-                wrapper.insert("launcher".to_string(), toml::Value::Table(t));
-                #[derive(Deserialize)]
-                struct Wrapper {
-                    launcher: Kind,
-                }
-                read::<Wrapper>(toml::Value::Table(wrapper), source)?
-                    .launcher
-                    .kind
+                let mut t = toml::Table::new();
+                t.insert("kind".to_string(), k);
+                errs.take(read::<Kind>(toml::Value::Table(t), source, "launcher"))
+                    .map(|k| k.kind)
             }
-            None => LauncherKind::Pivot,
+            None => Some(LauncherKind::Pivot),
         },
-        _ => LauncherKind::Pivot,
+        _ => Some(LauncherKind::Pivot),
     };
-    let value = toml::Value::Table(doc);
-    Ok(match kind {
-        LauncherKind::Pivot => {
-            read::<RawDocument<RawPivot>>(value, source)?.into_problem(kind, RawLauncher::Pivot)
-        }
-        LauncherKind::Vehicle => {
-            read::<RawDocument<RawVehicle>>(value, source)?.into_problem(kind, RawLauncher::Vehicle)
-        }
-    })
+    let launcher = match (kind, launcher_table) {
+        (None, _) => None,
+        (Some(_), None) => errs.take(Err(ProblemError::field(
+            "launcher",
+            format!("{source}: missing field `launcher` (the [launcher] table is required)"),
+        ))),
+        (Some(LauncherKind::Pivot), Some(v)) => errs
+            .take(read::<RawPivot>(v, source, "launcher"))
+            .map(RawLauncher::Pivot),
+        (Some(LauncherKind::Vehicle), Some(v)) => errs
+            .take(read::<RawVehicle>(v, source, "launcher"))
+            .map(RawLauncher::Vehicle),
+    };
+    let name = errs.take(section::<String>(doc, "name", source));
+    let description = errs.take(section::<String>(doc, "description", source));
+    let rocket = errs.take(required::<RawRocket>(doc, "rocket", source));
+    let imperfections = errs.take(defaulted::<RawImperfections>(doc, "imperfections", source));
+    let rail = errs.take(required::<RawRail>(doc, "rail", source));
+    let tubes = errs.take(section::<RawTubes>(doc, "tubes", source));
+    let salvo = errs.take(section::<RawSalvo>(doc, "salvo", source));
+    let environment = errs.take(defaulted::<RawEnvironment>(doc, "environment", source));
+    let launch = errs.take(required::<RawLaunch>(doc, "launch", source));
+    let end = errs.take(required::<RawEnd>(doc, "end", source));
+    let integrator = errs.take(defaulted::<RawIntegrator>(doc, "integrator", source));
+    let analysis = errs.take(defaulted::<RawAnalysis>(doc, "analysis", source));
+    let design = errs.take(section::<RawDesign>(doc, "design", source));
+    let dispersion = errs.take(section::<RawDispersion>(doc, "dispersion", source));
+    let report = errs.take(defaulted::<RawReport>(doc, "report", source));
+    if !errs.is_empty() {
+        return errs.finish(None);
+    }
+    let all = (|| {
+        Some(RawProblem {
+            name: name?,
+            description: description?,
+            rocket: rocket?,
+            imperfections: imperfections?,
+            kind: kind?,
+            launcher: launcher?,
+            rail: rail?,
+            tubes: tubes?,
+            salvo: salvo?,
+            environment: environment?,
+            launch: launch?,
+            end: end?,
+            integrator: integrator?,
+            analysis: analysis?,
+            design: design?,
+            dispersion: dispersion?,
+            report: report?,
+        })
+    })();
+    errs.finish(all)
 }

@@ -83,19 +83,21 @@ impl Study {
         // An error in a key given on the command line says so (the file is not at fault).
         let doc = doc;
         let problem = doc.validate().map_err(|e| {
-            match sets.iter().find(|(k, _)| e.field_name() == k.as_str()) {
-                Some((k, v)) => ProblemError::field(
-                    e.field_name(),
-                    format!(
-                        "{} (given as --set {k}={})",
-                        e.message()
-                            .strip_prefix(&format!("{}: ", doc.source()))
-                            .unwrap_or(e.message()),
-                        short_value(v)
+            e.map_each(&mut |e| {
+                match sets.iter().find(|(k, _)| e.field_name() == k.as_str()) {
+                    Some((k, v)) => ProblemError::field(
+                        e.field_name(),
+                        format!(
+                            "{} (given as --set {k}={})",
+                            e.message()
+                                .strip_prefix(&format!("{}: ", doc.source()))
+                                .unwrap_or(e.message()),
+                            short_value(v)
+                        ),
                     ),
-                ),
-                None => e,
-            }
+                    None => e,
+                }
+            })
         })?;
         Study::from_problem(doc, problem)
     }

@@ -12,7 +12,7 @@ use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
 use crate::problem::check::{any, check, check_rel, closed, open_positive, positive, table, Range};
-use crate::problem::error::{ProblemError, R};
+use crate::problem::error::{Errors, ProblemError, R};
 
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
@@ -190,92 +190,102 @@ pub(crate) fn imperfection(im: &RawImperfections) -> R<Imperfection> {
 
 /// The rocket with its imperfection.
 pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
-    // Up to 1e7 kg (a Saturn V is 3e6 kg): beyond, the state overflows long before any flight.
-    let m0 = check(
-        "rocket.mass_ignition_kg",
-        r.mass_ignition_kg,
-        open_positive(1e7),
-    )?;
-    let mb = check_rel(
-        "rocket.mass_burnout_kg",
-        r.mass_burnout_kg,
-        Range {
-            lo: 0.0,
-            hi: m0,
-            open_lo: true,
-            open_hi: false,
-        },
-        "at most rocket.mass_ignition_kg",
-    )?;
-    let ix0 = check(
-        "rocket.inertia_axial_ignition_kgm2",
-        r.inertia_axial_ignition_kgm2,
-        positive(),
-    )?;
-    let ixb = check(
-        "rocket.inertia_axial_burnout_kgm2",
-        r.inertia_axial_burnout_kgm2,
-        positive(),
-    )?;
-    let it0 = check(
-        "rocket.inertia_transverse_ignition_kgm2",
-        r.inertia_transverse_ignition_kgm2,
-        positive(),
-    )?;
-    let itb = check(
-        "rocket.inertia_transverse_burnout_kgm2",
-        r.inertia_transverse_burnout_kgm2,
-        positive(),
-    )?;
-    // Principal moments of a rigid body obey I_x ≤ I_y + I_z = 2 I_T.
-    check_rel(
-        "rocket.inertia_axial_ignition_kgm2",
-        ix0,
-        closed(0.0, 2.0 * it0),
-        "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_ignition_kgm2",
-    )?;
-    check_rel(
-        "rocket.inertia_axial_burnout_kgm2",
-        ixb,
-        closed(0.0, 2.0 * itb),
-        "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_burnout_kgm2",
-    )?;
-    let length = check("rocket.length_m", r.length_m, positive())?;
-    let cg0 = check_rel(
-        "rocket.cg_ignition_from_nose_m",
-        r.cg_ignition_from_nose_m,
-        closed(0.0, length),
-        "the CG must lie within rocket.length_m of the nose",
-    )?;
-    let cgb = check_rel(
-        "rocket.cg_burnout_from_nose_m",
-        r.cg_burnout_from_nose_m,
-        closed(0.0, length),
-        "the CG must lie within rocket.length_m of the nose",
-    )?;
-    let cg_aft = cg0.max(cgb);
-    let tp = check_rel(
-        "rocket.thrust_point_from_nose_m",
-        r.thrust_point_from_nose_m,
-        Range {
-            lo: cg_aft,
-            hi: 2.0 * length,
-            open_lo: true,
-            open_hi: false,
-        },
-        "the thrust point must be aft of the CG",
-    )?;
-    let nozzle = match r.nozzle_exit_from_nose_m {
-        Some(v) => check(
-            "rocket.nozzle_exit_from_nose_m",
-            v,
-            closed(0.0, 2.0 * length),
-        )?,
-        None => tp,
-    };
+    // The body, the thrust and the aerodynamics are checked on their own, and their errors
+    // reported together.
+    let mut errs = Errors::default();
+    let body = errs.take((|| -> R<_> {
+        // Up to 1e7 kg (a Saturn V is 3e6 kg): beyond, the state overflows long before any flight.
+        let m0 = check(
+            "rocket.mass_ignition_kg",
+            r.mass_ignition_kg,
+            open_positive(1e7),
+        )?;
+        let mb = check_rel(
+            "rocket.mass_burnout_kg",
+            r.mass_burnout_kg,
+            Range {
+                lo: 0.0,
+                hi: m0,
+                open_lo: true,
+                open_hi: false,
+            },
+            "at most rocket.mass_ignition_kg",
+        )?;
+        let ix0 = check(
+            "rocket.inertia_axial_ignition_kgm2",
+            r.inertia_axial_ignition_kgm2,
+            positive(),
+        )?;
+        let ixb = check(
+            "rocket.inertia_axial_burnout_kgm2",
+            r.inertia_axial_burnout_kgm2,
+            positive(),
+        )?;
+        let it0 = check(
+            "rocket.inertia_transverse_ignition_kgm2",
+            r.inertia_transverse_ignition_kgm2,
+            positive(),
+        )?;
+        let itb = check(
+            "rocket.inertia_transverse_burnout_kgm2",
+            r.inertia_transverse_burnout_kgm2,
+            positive(),
+        )?;
+        // Principal moments of a rigid body obey I_x ≤ I_y + I_z = 2 I_T.
+        check_rel(
+            "rocket.inertia_axial_ignition_kgm2",
+            ix0,
+            closed(0.0, 2.0 * it0),
+            "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_ignition_kgm2",
+        )?;
+        check_rel(
+            "rocket.inertia_axial_burnout_kgm2",
+            ixb,
+            closed(0.0, 2.0 * itb),
+            "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_burnout_kgm2",
+        )?;
+        let length = check("rocket.length_m", r.length_m, positive())?;
+        let cg0 = check_rel(
+            "rocket.cg_ignition_from_nose_m",
+            r.cg_ignition_from_nose_m,
+            closed(0.0, length),
+            "the CG must lie within rocket.length_m of the nose",
+        )?;
+        let cgb = check_rel(
+            "rocket.cg_burnout_from_nose_m",
+            r.cg_burnout_from_nose_m,
+            closed(0.0, length),
+            "the CG must lie within rocket.length_m of the nose",
+        )?;
+        let cg_aft = cg0.max(cgb);
+        let tp = check_rel(
+            "rocket.thrust_point_from_nose_m",
+            r.thrust_point_from_nose_m,
+            Range {
+                lo: cg_aft,
+                hi: 2.0 * length,
+                open_lo: true,
+                open_hi: false,
+            },
+            "the thrust point must be aft of the CG",
+        )?;
+        let nozzle = match r.nozzle_exit_from_nose_m {
+            Some(v) => check(
+                "rocket.nozzle_exit_from_nose_m",
+                v,
+                closed(0.0, 2.0 * length),
+            )?,
+            None => tp,
+        };
+        Ok((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle))
+    })());
+    let thrust = errs.take(thrust(r.thrust, base_dir));
+    let aero =
+        errs.take(check("rocket.length_m", r.length_m, positive()).and_then(|l| aero(r.aero, l)));
+    let all = (|| Some((body?, thrust?, aero?)))();
+    let ((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle), thrust, aero) =
+        errs.finish(all)?;
 
-    let thrust = thrust(r.thrust, base_dir)?;
-    let aero = aero(r.aero, length)?;
     Ok(Rocket {
         mass_kg: Burn {
             ignition: m0,
