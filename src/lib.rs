@@ -62,6 +62,7 @@
 //!     &design,
 //!     &report,
 //!     study.problem.report.angle_unit,
+//!     &study.problem.warnings,
 //! )?;
 //! assert!(files.iter().any(|f| f == "solve.md"));
 //! # Ok(())

@@ -234,6 +234,8 @@ fn limits_are_errors_found_at_once() {
 /// an absurd thread count is capped with a warning.
 #[test]
 fn ignored_keys_untrusted_text_and_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let sw = dir.path().join("sw.json");
     let (code, _, err) = run(&[
         "simulate",
         PROBLEM,
@@ -259,9 +261,63 @@ fn ignored_keys_untrusted_text_and_thread_counts() {
         "1",
         "--threads",
         "100000",
+        "--out",
+        sw.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("warning: --threads 100000"), "{err}");
+    // A run-time caution is in the JSON as on stderr.
+    let w = json_warnings(&sw);
+    assert_eq!(w, stderr_warnings(&err));
+    assert!(w.iter().any(|l| l.starts_with("--threads 100000")), "{w:?}");
+}
+
+/// The `"warnings"` array of a JSON output (which every JSON output carries).
+fn json_warnings(path: &Path) -> Vec<String> {
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let w = v
+        .get("warnings")
+        .and_then(|w| w.as_array())
+        .unwrap_or_else(|| panic!("{}: no \"warnings\" array", path.display()));
+    w.iter()
+        .map(|s| s.as_str().expect("a warning is a string").to_string())
+        .collect()
+}
+
+/// The `warning: ` lines of a run's stderr.
+fn stderr_warnings(err: &str) -> Vec<String> {
+    err.lines()
+        .filter_map(|l| l.strip_prefix("warning: "))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The warnings a run prints are the warnings its JSON carries: doubtful input (a loose
+/// tolerance, a key the atmosphere ignores); run-time cautions in
+/// `ignored_keys_untrusted_text_and_thread_counts`.
+#[test]
+fn warnings_are_in_the_json_as_on_stderr() {
+    let dir = tempfile::tempdir().unwrap();
+    let j = dir.path().join("s.json");
+    let (code, _, err) = run(&[
+        "simulate",
+        PROBLEM,
+        "--set",
+        "integrator.atol=1e-2",
+        "--set",
+        "environment.atmosphere=us1976",
+        "--out",
+        j.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let w = json_warnings(&j);
+    assert_eq!(w, stderr_warnings(&err));
+    assert!(w.iter().any(|l| l.starts_with("integrator.atol")), "{w:?}");
+    assert!(
+        w.iter().any(|l| l.starts_with("environment.density_kgm3")),
+        "{w:?}"
+    );
 }
 
 /// Every JSON and CSV a successful run writes — simulate and linearize on every bundled
@@ -294,9 +350,11 @@ fn no_nan_inf_or_null_in_any_successful_output() {
             c.to_str().unwrap(),
         ]);
         assert_eq!(code, 0, "{p}: {err}");
+        assert_eq!(json_warnings(&j), stderr_warnings(&err), "{p}");
         let l = dir.path().join(format!("lin{k}.json"));
         let (code, _, err) = run(&["linearize", p, "--out", l.to_str().unwrap()]);
         assert_eq!(code, 0, "{p}: {err}");
+        assert_eq!(json_warnings(&l), stderr_warnings(&err), "{p}");
         outputs.extend([j, c, l]);
     }
     for (k, extra) in [
@@ -329,6 +387,7 @@ fn no_nan_inf_or_null_in_any_successful_output() {
         args.extend(extra);
         let (code, _, err) = run(&args);
         if code == 0 {
+            assert_eq!(json_warnings(&j), stderr_warnings(&err), "{args:?}");
             outputs.extend([j, c]);
         } else {
             // A measure that cannot be formed is an input error, and nothing is written.

@@ -2,17 +2,35 @@
 
 use std::path::Path;
 
-use super::{load, Failure};
+use super::{load, warnings_of, Failure};
 use crate::analysis::linear::{explain, launch_map, INPUTS, OUTPUTS};
 use crate::report::atomic;
 use crate::sim::Simulator;
 
 pub fn run(problem: &Path, json: Option<&Path>, sets: &[String]) -> Result<(), Failure> {
+    super::check_output_paths(problem, &[("--out", json)], &[])?;
     let study = load(problem, sets)?;
     let rounds = study.problem.scenario.rounds.total();
     let sim = Simulator::new(study.problem.scenario.clone())?;
     let map = launch_map(&sim)?;
     let ex = explain(&sim, &map)?;
+    // Results first, then the terminal: a terminal that cannot be written loses nothing.
+    if let Some(path) = json {
+        #[derive(serde::Serialize)]
+        struct Out<'a> {
+            map: &'a crate::analysis::linear::LaunchMap,
+            explanation: &'a crate::analysis::linear::Explanation,
+        }
+        let text = crate::report::json_with_warnings(
+            &Out {
+                map: &map,
+                explanation: &ex,
+            },
+            &warnings_of(&study),
+        )?;
+        atomic::write(path, text.as_bytes())
+            .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
+    }
     println!(
         "{}: final deviations per unit change of the launch conditions at EOG",
         study.name()
@@ -53,18 +71,6 @@ pub fn run(problem: &Path, json: Option<&Path>, sets: &[String]) -> Result<(), F
         );
     }
     if let Some(path) = json {
-        #[derive(serde::Serialize)]
-        struct Out<'a> {
-            map: &'a crate::analysis::linear::LaunchMap,
-            explanation: &'a crate::analysis::linear::Explanation,
-        }
-        let text = serde_json::to_string_pretty(&Out {
-            map: &map,
-            explanation: &ex,
-        })
-        .map_err(|e| Failure::runtime(e.to_string()))?;
-        atomic::write(path, text.as_bytes())
-            .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -402,6 +402,33 @@ pub fn load(problem: &std::path::Path, sets: &[String]) -> Result<Study, Failure
     Ok(study)
 }
 
+/// The run's own warnings so far (not the problem file's): carried into its JSON outputs. One
+/// process runs one command; the command may run on a worker of its own thread pool.
+static RUN_WARNINGS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Print a warning about the run (an argument capped, a result to read with care) on stderr,
+/// and keep it for the run's JSON outputs.
+pub fn warn_run(message: String) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "warning: {message}");
+    if let Ok(mut w) = RUN_WARNINGS.lock() {
+        w.push(message);
+    }
+}
+
+/// The warnings a run's JSON outputs carry (`"warnings": [...]`): the problem's doubtful-but-legal
+/// input, then the run's own warnings so far — the same lines stderr shows.
+pub fn warnings_of(study: &Study) -> Vec<String> {
+    let mut v = study.problem.warnings.clone();
+    v.extend(run_warnings());
+    v
+}
+
+/// The run's own warnings so far.
+pub fn run_warnings() -> Vec<String> {
+    RUN_WARNINGS.lock().map(|w| w.clone()).unwrap_or_default()
+}
+
 /// Print a study's load warnings on stderr.
 pub fn warn(study: &Study) {
     for w in &study.problem.warnings {
@@ -439,11 +466,9 @@ fn with_threads(
             let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
             let cap = 4 * cores;
             let n = if n > cap {
-                use std::io::Write as _;
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "warning: --threads {n} is more than 4 × the {cores} core(s): using {cap}"
-                );
+                warn_run(format!(
+                    "--threads {n} is more than 4 × the {cores} core(s): using {cap}"
+                ));
                 cap
             } else {
                 n

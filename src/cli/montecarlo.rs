@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{load, stop_flag, Failure};
+use super::{load, run_warnings, stop_flag, Failure};
 use crate::analysis::montecarlo::shard::{block, merge, ShardFile};
 use crate::analysis::montecarlo::{
     cep_ratio, Bootstrap, Interval, MonteCarlo, MonteCarloResult, SampleRecord,
@@ -278,22 +278,39 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     }
     bar.finish_and_clear();
     let interrupted = records.len() < n && stop.load(Ordering::Relaxed);
-    let result = MonteCarloResult::of(identity, &records, interrupted);
+    let mut result = MonteCarloResult::of(identity, &records, interrupted);
+    let reached = a.target_ci.map(|rel| {
+        (
+            rel,
+            result
+                .ratio
+                .cep
+                .as_ref()
+                .filter(|i| i.relative_half_width() < rel)
+                .map(|i| i.relative_half_width()),
+        )
+    });
+    let missed = match reached {
+        Some((rel, None)) if !interrupted => Some(format!(
+            "--target-ci {rel} not reached within --n {n} samples"
+        )),
+        _ => None,
+    };
+    // The run's own warnings join the problem's in montecarlo.json.
+    result.identity.warnings.extend(run_warnings());
+    result.identity.warnings.extend(missed.iter().cloned());
     write_result(a.out, &result, &records)?;
     print_summary(&result);
-    if let Some(rel) = a.target_ci {
-        match &result.ratio.cep {
-            Some(i) if i.relative_half_width() < rel => println!(
-                "  target reached: CEP ratio half-width {:.2} % < {:.2} % after {} samples",
-                100.0 * i.relative_half_width(),
-                100.0 * rel,
-                result.samples_done
-            ),
-            _ if !interrupted => {
-                eprintln!("warning: --target-ci {rel} not reached within --n {n} samples")
-            }
-            _ => {}
-        }
+    if let Some((rel, Some(w))) = reached {
+        println!(
+            "  target reached: CEP ratio half-width {:.2} % < {:.2} % after {} samples",
+            100.0 * w,
+            100.0 * rel,
+            result.samples_done
+        );
+    }
+    if let Some(m) = missed {
+        eprintln!("warning: {m}");
     }
     status(&result)
 }

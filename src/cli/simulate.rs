@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::{load, write_outputs, Failure};
+use super::{load, warnings_of, write_outputs, Failure};
 use crate::analysis::pattern::{fire, FiringReport, PatternStats};
 use crate::model::rail::RailTwist;
 use crate::report::firing::{self as out, FiringView};
@@ -46,7 +46,9 @@ pub fn run(
         FiringView::Pattern(Box::new(fire(name, &sim)?))
     };
     // Serialise everything before writing anything, then write the set atomically.
-    let json_text = json.map(|_| out::to_json(&view)).transpose()?;
+    let json_text = json
+        .map(|_| out::to_json(&view, &warnings_of(&study)))
+        .transpose()?;
     let csv_text = csv.map(|_| out::to_csv(&view)).transpose()?;
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     write_outputs(&[(json, json_text), (csv, csv_text)])?;

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{parse_sets, Failure};
+use super::{parse_sets, warnings_of, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::Dispersion;
 use crate::optimize::SolveObserver;
@@ -72,7 +72,14 @@ pub fn run(
     let au = study.problem.report.angle_unit;
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     if let Some(dir) = out {
-        let files = write_all(dir, &name, &objective, &report, au)?;
+        let mut warnings = warnings_of(&study);
+        warnings.extend(
+            report
+                .ideal_launch_error
+                .as_ref()
+                .map(|e| format!("ideal launch conditions not computed: {e}")),
+        );
+        let files = write_all(dir, &name, &objective, &report, au, &warnings)?;
         println!(
             "\nwrote {} files to {}: {}",
             files.len(),

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{load, write_outputs, Failure};
+use super::{load, warnings_of, write_outputs, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::{Dispersion, UnknownName};
 use crate::analysis::sweep::{
@@ -97,7 +97,10 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         Sweep::Deviation(d) => d.interrupted,
         Sweep::Pattern(p) => p.interrupted,
     };
-    let json_text = a.json.map(|_| out::to_json(&result)).transpose()?;
+    let json_text = a
+        .json
+        .map(|_| out::to_json(&result, &warnings_of(&study)))
+        .transpose()?;
     let csv_text = a.csv.map(|_| out::to_csv(&result)).transpose()?;
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     write_outputs(&[(a.json, json_text), (a.csv, csv_text)])?;

@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{load, stop_flag, Failure};
+use super::{load, stop_flag, warnings_of, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::{Dispersion, UnknownName};
 use crate::analysis::sweep::grid;
@@ -91,13 +91,19 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     );
     let t = trade(&obj, x, y, &stop, &|| bar.inc(1));
     bar.finish_and_clear();
+    let cautions = cautions(&t);
     if let Some(dir) = a.out {
-        let set = files(&t, &a.command, au)?;
+        let mut warnings = warnings_of(&study);
+        warnings.extend(cautions.iter().cloned());
+        let set = files(&t, &a.command, au, &warnings)?;
         for p in write_dir(dir, set)? {
             println!("wrote {}", p.display());
         }
     }
     print_summary(study.name(), &t, au);
+    for c in cautions {
+        eprintln!("warning: {c}");
+    }
     if t.interrupted || stop.load(Ordering::Relaxed) {
         let done = t
             .points
@@ -174,17 +180,6 @@ fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
                 " (no design meets the constraints)"
             }
         );
-        if let Some((ex, ey)) = t.best_on_edge().filter(|e| e.0 || e.1) {
-            let keys: Vec<&str> = [(ex, t.x.key.as_str()), (ey, t.y.key.as_str())]
-                .iter()
-                .filter(|(on, _)| *on)
-                .map(|(_, k)| *k)
-                .collect();
-            eprintln!(
-                "warning: the best design lies on the grid's edge in {}: a better one may lie beyond it",
-                keys.join(" and ")
-            );
-        }
         if let Some(d) = &p.deviation {
             println!(
                 "        Δψ_w {} {l}, Δγ {} {l} at the file's imperfection direction",
@@ -199,7 +194,36 @@ fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
         t.pareto_stiffness.len(),
         t.pareto_deflection.len()
     );
-    if let Some(f) = t.points.iter().find_map(|p| p.failure.as_ref()) {
-        eprintln!("warning: {failed} design(s) could not be evaluated (first: {f})");
+}
+
+/// The trade's own warnings (printed after its summary, and carried into trade.json).
+fn cautions(t: &Trade) -> Vec<String> {
+    let mut v = Vec::new();
+    if let Some((ex, ey)) = t.best_on_edge().filter(|e| e.0 || e.1) {
+        let keys: Vec<&str> = [(ex, t.x.key.as_str()), (ey, t.y.key.as_str())]
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, k)| *k)
+            .collect();
+        v.push(format!(
+            "the best design lies on the grid's edge in {}: a better one may lie beyond it",
+            keys.join(" and ")
+        ));
     }
+    let failed = t
+        .points
+        .iter()
+        .filter(|p| p.failure.as_deref().is_some_and(|f| f != "interrupted"))
+        .count();
+    if let Some(f) = t
+        .points
+        .iter()
+        .filter_map(|p| p.failure.as_ref())
+        .find(|f| *f != "interrupted")
+    {
+        v.push(format!(
+            "{failed} design(s) could not be evaluated (first: {f})"
+        ));
+    }
+    v
 }

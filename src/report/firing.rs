@@ -11,10 +11,10 @@ pub enum FiringView {
     Pattern(Box<FiringReport>),
 }
 
-pub fn to_json(v: &FiringView) -> Result<String, ReportError> {
+pub fn to_json(v: &FiringView, warnings: &[String]) -> Result<String, ReportError> {
     match v {
-        FiringView::Single(t) => trajectory::to_json(t),
-        FiringView::Pattern(r) => Ok(serde_json::to_string_pretty(r.as_ref())?),
+        FiringView::Single(t) => trajectory::to_json(t, warnings),
+        FiringView::Pattern(r) => super::json_with_warnings(r.as_ref(), warnings),
     }
 }
 

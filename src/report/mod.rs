@@ -69,6 +69,26 @@ impl From<csv::Error> for ReportError {
     }
 }
 
+/// An output object with the run's warnings beside its own keys.
+#[derive(serde::Serialize)]
+struct Warned<'a, T: serde::Serialize> {
+    #[serde(flatten)]
+    inner: &'a T,
+    /// Doubtful-but-legal input and run-time cautions, as printed on stderr (empty when none).
+    warnings: &'a [String],
+}
+
+/// `value` as pretty JSON with `"warnings": [...]` (the run's warnings) among its keys.
+pub fn json_with_warnings<T: serde::Serialize>(
+    value: &T,
+    warnings: &[String],
+) -> Result<String, ReportError> {
+    Ok(serde_json::to_string_pretty(&Warned {
+        inner: value,
+        warnings,
+    })?)
+}
+
 /// A CSV writer's bytes as text.
 pub(crate) fn csv_text(w: csv::Writer<Vec<u8>>) -> Result<String, ReportError> {
     let bytes = w

@@ -104,10 +104,13 @@ pub fn samples_csv(spec: &DispersionSpec, records: &[SampleRecord]) -> Result<St
 }
 
 pub fn to_json(result: &MonteCarloResult) -> Result<String, ReportError> {
-    Ok(serde_json::to_string_pretty(&Json {
-        format: "launchopt-montecarlo/1",
-        result,
-    })?)
+    super::json_with_warnings(
+        &Json {
+            format: "launchopt-montecarlo/1",
+            result,
+        },
+        &result.identity.warnings,
+    )
 }
 
 /// A distribution in words.

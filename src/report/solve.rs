@@ -44,7 +44,12 @@ struct SolveJson<'a> {
     build_sheet: Option<&'a crate::study::buildsheet::BuildSheet>,
 }
 
-pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<String, ReportError> {
+pub fn to_json(
+    name: &str,
+    obj: &Objective,
+    report: &SolveReport,
+    warnings: &[String],
+) -> Result<String, ReportError> {
     let j = SolveJson {
         problem: name,
         objective: obj.spec().objective.name(),
@@ -58,7 +63,7 @@ pub fn to_json(name: &str, obj: &Objective, report: &SolveReport) -> Result<Stri
         variables: &report.variables,
         build_sheet: report.build_sheet.as_ref(),
     };
-    Ok(serde_json::to_string_pretty(&j)?)
+    super::json_with_warnings(&j, warnings)
 }
 
 fn is_pattern(obj: &Objective) -> bool {
@@ -72,12 +77,13 @@ pub fn write_all(
     obj: &Objective,
     report: &SolveReport,
     au: AngleUnit,
+    warnings: &[String],
 ) -> Result<Vec<String>, ReportError> {
     let r = &report.result;
     let ideal = report.ideal_launch.as_ref();
     let slices = &report.slices;
     let mut written = Vec::new();
-    let json = to_json(name, obj, report)?;
+    let json = to_json(name, obj, report, warnings)?;
     let mut md = String::new();
     let spec = obj.spec();
     let _ = writeln!(

@@ -5,8 +5,8 @@ use serde::Serialize;
 use super::{csv_text, ReportError};
 use crate::analysis::sweep::{DeviationSweep, PatternSweep, Sweep};
 
-pub fn to_json(s: &Sweep) -> Result<String, ReportError> {
-    Ok(serde_json::to_string_pretty(s)?)
+pub fn to_json(s: &Sweep, warnings: &[String]) -> Result<String, ReportError> {
+    super::json_with_warnings(s, warnings)
 }
 
 pub fn to_csv(s: &Sweep) -> Result<String, ReportError> {

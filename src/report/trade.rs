@@ -675,12 +675,13 @@ pub fn files(
     t: &Trade,
     command: &str,
     au: AngleUnit,
+    warnings: &[String],
 ) -> Result<Vec<(String, Vec<u8>)>, ReportError> {
     let mut v = vec![
         ("trade.csv".to_string(), to_csv(t)?.into_bytes()),
         (
             "trade.json".to_string(),
-            serde_json::to_string_pretty(t)?.into_bytes(),
+            super::json_with_warnings(t, warnings)?.into_bytes(),
         ),
         (
             "trade.md".to_string(),

@@ -5,8 +5,8 @@ use std::collections::BTreeSet;
 use super::{csv_text, ReportError};
 use crate::sim::Trajectory;
 
-pub fn to_json(tr: &Trajectory) -> Result<String, ReportError> {
-    Ok(serde_json::to_string_pretty(tr)?)
+pub fn to_json(tr: &Trajectory, warnings: &[String]) -> Result<String, ReportError> {
+    super::json_with_warnings(tr, warnings)
 }
 
 pub fn to_csv(tr: &Trajectory) -> Result<String, ReportError> {

@@ -83,8 +83,8 @@ impl Study {
         // An error in a key given on the command line says so (the file is not at fault).
         let doc = doc;
         let problem = doc.validate().map_err(|e| {
-            e.map_each(&mut |e| {
-                match sets.iter().find(|(k, _)| e.field_name() == k.as_str()) {
+            e.map_each(
+                &mut |e| match sets.iter().find(|(k, _)| e.field_name() == k.as_str()) {
                     Some((k, v)) => ProblemError::field(
                         e.field_name(),
                         format!(
@@ -96,8 +96,8 @@ impl Study {
                         ),
                     ),
                     None => e,
-                }
-            })
+                },
+            )
         })?;
         Study::from_problem(doc, problem)
     }

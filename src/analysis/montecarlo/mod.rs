@@ -46,6 +46,9 @@ pub struct RunIdentity {
     pub dispersion: DispersionSpec,
     /// The problem's description (for the report).
     pub description: String,
+    /// The problem's warnings (doubtful-but-legal input), carried into every output.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// A statistic in angular form: metres over the nominal range.

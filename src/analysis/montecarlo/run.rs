@@ -208,6 +208,7 @@ impl MonteCarlo {
             bootstrap,
             dispersion: self.spec.clone(),
             description: self.problem.description.clone(),
+            warnings: self.problem.warnings.clone(),
         }
     }
 
