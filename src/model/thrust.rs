@@ -163,40 +163,61 @@ impl ThrustCurve {
 /// (`name diameter_mm length_mm delays propellant_kg total_kg maker`), then `time thrust` pairs.
 /// Returns the (time, thrust) columns with a leading (0, 0) point added when missing.
 pub fn parse_eng(text: &str, name: &str) -> Result<(Vec<f64>, Vec<f64>), ModelError> {
-    let err = |message: String| ModelError::Eng {
-        name: name.to_string(),
+    // Every error names the file and its line: "motor.eng:7: ...".
+    let err = |line: usize, message: String| ModelError::Eng {
+        name: if line == 0 {
+            name.to_string()
+        } else {
+            format!("{name}:{line}")
+        },
         message,
     };
     let mut lines = text
         .lines()
-        .map(|l| l.split(';').next().unwrap_or("").trim())
-        .filter(|l| !l.is_empty());
-    let header = lines
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.split(';').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty());
+    let (hline, header) = lines
         .next()
-        .ok_or_else(|| err("empty .eng file (need a header line and data)".into()))?;
+        .ok_or_else(|| err(0, "empty .eng file (need a header line and data)".into()))?;
     if header.split_whitespace().count() < 7 {
-        return Err(err(format!(
-            "header '{header}' must have 7 fields (name diameter length delays propellant_mass total_mass maker)"
-        )));
+        return Err(err(
+            hline,
+            format!(
+                "header '{header}' must have 7 fields (name diameter length delays propellant_mass total_mass maker)"
+            ),
+        ));
     }
     let (mut t, mut f) = (Vec::new(), Vec::new());
-    for (k, l) in lines.enumerate() {
+    for (n, l) in lines {
         let cols: Vec<&str> = l.split_whitespace().collect();
         if cols.len() != 2 {
-            return Err(err(format!(
-                "data line {} '{l}' must be 'time thrust'",
-                k + 1
-            )));
+            return Err(err(n, format!("'{l}' must be 'time thrust' (two numbers)")));
         }
-        let parse = |s: &str| {
-            s.parse::<f64>()
-                .map_err(|_| err(format!("data line {} has non-numeric '{s}'", k + 1)))
+        let parse = |s: &str, what: &str| match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(err(n, format!("{what} '{s}' is not a finite number"))),
         };
-        t.push(parse(cols[0])?);
-        f.push(parse(cols[1])?);
+        let (ti, fi) = (parse(cols[0], "time")?, parse(cols[1], "thrust")?);
+        if ti < 0.0 {
+            return Err(err(n, format!("time {ti} s is negative (must be ≥ 0)")));
+        }
+        if let Some(&prev) = t.last() {
+            if ti <= prev {
+                return Err(err(
+                    n,
+                    format!("time {ti} s does not follow {prev} s (times must increase)"),
+                ));
+            }
+        }
+        if fi < 0.0 {
+            return Err(err(n, format!("thrust {fi} N is negative (must be ≥ 0)")));
+        }
+        t.push(ti);
+        f.push(fi);
     }
     if t.is_empty() {
-        return Err(err(".eng file has no thrust data".into()));
+        return Err(err(0, ".eng file has no thrust data".into()));
     }
     if t[0] > 0.0 {
         t.insert(0, 0.0);
@@ -240,5 +261,16 @@ mod tests {
         assert_eq!(f, vec![0.0, 10.0, 12.0, 0.0]);
         assert!(parse_eng("X 1 2 3 4 5 6\n0.1 a\n", "e").is_err());
         assert!(parse_eng("", "e").is_err());
+        // Each error names the file and the line.
+        for (text, line, what) in [
+            ("; c\nX 1 2 3 4 5 6\n0.1 5\n0.1 6\n", 4, "does not follow"),
+            ("X 1 2 3 4 5 6\n0.1 5\n\n0.2 -1\n", 4, "negative"),
+            ("X 1 2 3 4 5 6\n0.1 inf\n", 2, "not a finite number"),
+            ("X 1 2\n", 1, "7 fields"),
+        ] {
+            let e = parse_eng(text, "m.eng").unwrap_err().to_string();
+            assert!(e.starts_with(&format!("m.eng:{line}: ")), "{e}");
+            assert!(e.contains(what), "{e}");
+        }
     }
 }

@@ -48,6 +48,23 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
             num(ahead.iter().map(|&i| cp.ys()[i]).fold(f64::NEG_INFINITY, f64::max)),
         ));
     }
+    // A helical rail of lead L turns the rocket by 2π/L per metre of travel: its roll inertia
+    // adds I_x (2π/L)² to the mass the thrust accelerates along the rail (energy balance of
+    // the screw joint, Cochran 1980 §2.2).
+    if let crate::model::rail::RailTwist::Lead { twist_m_per_rev } = s.rail.twist {
+        let k = 2.0 * std::f64::consts::PI / twist_m_per_rev;
+        let spin_mass = s.rocket.inertia_axial_kgm2.ignition * k * k;
+        let m = s.rocket.mass_kg.ignition;
+        if spin_mass > m {
+            w.push(format!(
+                "rail.twist_m_per_rev: {} m/rev is so tight that spinning the rocket up absorbs {} × as much of the thrust as moving it along the rail (roll inertia × (2π/lead)² = {} kg against its mass {} kg): it leaves slowly, if at all",
+                num(twist_m_per_rev),
+                num((spin_mass / m * 1e3).round() / 1e3),
+                num((spin_mass * 1e3).round() / 1e3),
+                num(m)
+            ));
+        }
+    }
     let tol = &s.integrator.tolerances;
     for (key, v) in [("integrator.rtol", tol.rtol), ("integrator.atol", tol.atol)] {
         if v > LOOSE_TOLERANCE {

@@ -227,6 +227,7 @@ impl ContactRun<'_> {
                     phase: phase.name(),
                     target_m: travel,
                     t_s: out.t,
+                    why: "its thrust along the rail never overcomes its weight and the spin-up the rail twist demands (look at rocket.thrust, launch.elevation_deg and rail.twist_m_per_rev or rail.spin_at_eog_hz)",
                 });
             }
             y = out.y;

@@ -105,6 +105,7 @@ impl FlightPlan<'_> {
                     phase: "in-tube free flight",
                     target_m: m.exit_travel_m,
                     t_s: out.t,
+                    why: "it stops inside the tube after leaving its rail (look at rocket.thrust and tubes.exit_travel_m)",
                 });
             }
         }

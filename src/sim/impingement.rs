@@ -46,6 +46,7 @@ impl AxialTravel {
                     phase: "exhaust impingement travel",
                     target_m: s_max,
                     t_s: t,
+                    why: "the departed rocket stops before its exhaust has passed the launcher (look at rocket.thrust and salvo.impingement.travel_m)",
                 });
             }
         }

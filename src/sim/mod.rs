@@ -61,11 +61,13 @@ pub enum SimError {
     NeverReleased { peak_n: f64, detent_n: f64 },
     #[error("the rocket never leaves its aft stop: the thrust (peak {peak_n} N) never exceeds its weight along the rail ({weight_n:.1} N at the launch elevation); lower launch.elevation_deg or raise the thrust")]
     HeldByWeight { peak_n: f64, weight_n: f64 },
-    #[error("{phase} phase: the rocket did not reach {target_m} m of rail travel by t = {t_s} s (thrust too low to leave the launcher?)")]
+    #[error("{phase} phase: the rocket did not reach {target_m:.4} m of travel by t = {t_s:.3} s: {why}")]
     Stalled {
         phase: &'static str,
         target_m: f64,
         t_s: f64,
+        /// What holds it back, and the keys to look at.
+        why: &'static str,
     },
     #[error("the end condition was not reached by end.max_time_s = {0} s")]
     EndNotReached(f64),

@@ -11,7 +11,9 @@ use crate::model::rocket::{Burn, Rocket};
 use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
-use crate::problem::check::{any, check, check_rel, closed, open_positive, positive, table, Range};
+use crate::problem::check::{
+    any, check, check_rel, closed, open_positive, positive, table, Range, MAX_BREAKPOINTS,
+};
 use crate::problem::error::{Errors, ProblemError, R};
 
 #[derive(Deserialize, Debug, Clone)]
@@ -321,14 +323,36 @@ fn thrust(th: RawThrust, base_dir: &Path) -> R<ThrustCurve> {
         (Some(t), Some(f), None) => (t, f),
         (None, None, Some(file)) => {
             let path = base_dir.join(&file);
+            let field = "rocket.thrust.eng_file";
+            if let Ok(m) = std::fs::metadata(&path) {
+                if m.len() > crate::problem::MAX_FILE_BYTES {
+                    return Err(ProblemError::field(
+                        field,
+                        format!(
+                            "'{}' is {} bytes (at most {})",
+                            path.display(),
+                            m.len(),
+                            crate::problem::MAX_FILE_BYTES
+                        ),
+                    ));
+                }
+            }
             let text = std::fs::read_to_string(&path).map_err(|e| {
-                ProblemError::field(
-                    "rocket.thrust.eng_file",
-                    format!("cannot read '{}': {e}", path.display()),
-                )
+                ProblemError::field(field, format!("cannot read '{}': {e}", path.display()))
             })?;
-            parse_eng(&text, &path.display().to_string())
-                .map_err(|m| ProblemError::field("rocket.thrust.eng_file", m.to_string()))?
+            let (t, f) = parse_eng(&text, &path.display().to_string())
+                .map_err(|m| ProblemError::field(field, m.to_string()))?;
+            if t.len() > MAX_BREAKPOINTS {
+                return Err(ProblemError::field(
+                    field,
+                    format!(
+                        "'{}' has {} thrust points (at most {MAX_BREAKPOINTS})",
+                        path.display(),
+                        t.len()
+                    ),
+                ));
+            }
+            (t, f)
         }
         (None, None, None) => {
             return Err(ProblemError::field(
