@@ -149,7 +149,61 @@ fn silent_wrong_inputs_are_rejected_naming_the_key() {
         // Numbers in short form, never hundreds of digits.
         assert!(err.len() < 400, "{sets:?}: {err}");
     }
-    // A constraint nothing can violate, and a limit that would make g infinite.
+}
+
+/// Values no rocket or launcher has, which used to break the flight down numerically (exit 1,
+/// "non-finite state", "step size collapsed"): each is an input error whose message starts
+/// with its key, found at load or by the launcher's equilibrium.
+#[test]
+fn impossible_values_are_input_errors_naming_the_key() {
+    for (set, key) in [
+        ("rocket.mass_burnout_kg=1e-300", "rocket.mass_burnout_kg"),
+        (
+            "rocket.inertia_transverse_ignition_kgm2=1e300",
+            "rocket.inertia_transverse_ignition_kgm2",
+        ),
+        (
+            "rocket.inertia_axial_burnout_kgm2=1e-300",
+            "rocket.inertia_axial_burnout_kgm2",
+        ),
+        (
+            "rocket.aero.reference_area_m2=1e15",
+            "rocket.aero.reference_area_m2",
+        ),
+        (
+            "rocket.aero.reference_length_m=1e15",
+            "rocket.aero.reference_length_m",
+        ),
+        (
+            "rocket.aero.roll_damping_clp=1e15",
+            "rocket.aero.roll_damping_clp",
+        ),
+        (
+            "rocket.aero.pitch_damping_cmq=1e4",
+            "rocket.aero.pitch_damping_cmq[0]",
+        ),
+        (
+            "rocket.aero.axial_force_coeff=1e4",
+            "rocket.aero.axial_force_coeff[0]",
+        ),
+        ("rocket.thrust.scale=1e12", "rocket.thrust.force_n"),
+        ("launcher.inertia_kgm2=1e300", "launcher.inertia_kgm2"),
+        ("launcher.frequency_hz=1e-300", "launcher.frequency_hz"),
+        ("launcher.inertia_kgm2=1e-5", "launcher.frequency_hz"),
+        ("integrator.atol=1e-300", "integrator.atol"),
+        ("rail.detent_force_n=1e15", "rail.detent_force_n"),
+        ("end.time_s=1e-300", "end.time_s"),
+    ] {
+        let (code, _, err) = run(&["simulate", PROBLEM, "--set", set]);
+        assert_eq!(code, 2, "{set}: {err}");
+        assert!(err.starts_with(&format!("error: {key}")), "{set}: {err}");
+        assert!(err.len() < 600, "{set}: {err}");
+    }
+}
+
+/// A constraint nothing can violate, and a limit that would make g infinite.
+#[test]
+fn impossible_constraints_are_input_errors() {
     for (set, key) in [
         (
             "design.constraints.max_tipoff_angle_rad=0.01",

@@ -52,15 +52,6 @@ pub(crate) const fn open_positive(hi: f64) -> Range {
     }
 }
 
-pub(crate) const fn any() -> Range {
-    Range {
-        lo: f64::NEG_INFINITY,
-        hi: f64::INFINITY,
-        open_lo: true,
-        open_hi: true,
-    }
-}
-
 /// A number as written in messages: plain decimal for ordinary magnitudes, exponent notation
 /// for very small or very large ones (so 1e-14 is not printed with fourteen zeros).
 pub(crate) fn num(v: f64) -> String {

@@ -347,9 +347,10 @@ impl ChainDynamics<'_> {
         let mut r = [0.0; MAX_JOINTS];
         for k in 0..a.nf {
             if !a.rhs[k].is_finite() {
+                let name = self.chain.joints[a.idx[k]].name;
+                let (key, also) = joint_keys(name);
                 return Err(SimError::Equilibrium(format!(
-                    "non-finite generalised force on joint {}",
-                    self.chain.joints[a.idx[k]].name
+                    "{key}: launcher static equilibrium under the rockets' weight not found: the weight on joint {name} is not a finite number (look at it, {also} and the rocket's mass and inertia)"
                 )));
             }
             r[a.idx[k]] = a.rhs[k];
@@ -371,9 +372,11 @@ impl ChainDynamics<'_> {
                 if self.free[j] {
                     let dq = r[j] / self.chain.joints[j].stiffness;
                     if !dq.is_finite() {
+                        let name = self.chain.joints[j].name;
+                        let (key, also) = joint_keys(name);
                         return Err(SimError::Equilibrium(format!(
-                            "joint {} has no spring",
-                            self.chain.joints[j].name
+                            "{key}: launcher static equilibrium under the rockets' weight not found: joint {name} has no usable spring (stiffness {:e} from it and {also})",
+                            self.chain.joints[j].stiffness,
                         )));
                     }
                     y[j] += dq;
@@ -384,9 +387,15 @@ impl ChainDynamics<'_> {
                 return Ok(y);
             }
         }
-        Err(SimError::Equilibrium(
-            "no convergence in 200 iterations (launcher too soft for the rocket's weight?)".into(),
-        ))
+        let keys: Vec<&str> = (0..self.chain.joints.len())
+            .filter(|&j| self.free[j])
+            .map(|j| joint_keys(self.chain.joints[j].name).0)
+            .collect();
+        Err(SimError::Equilibrium(format!(
+            "{}: launcher static equilibrium under the rockets' weight not found: no convergence in 200 iterations: the launcher is too soft to carry the rockets' weight (raise its frequencies or inertias: {})",
+            keys.first().copied().unwrap_or("launcher"),
+            keys.join(", ")
+        )))
     }
 
     fn assemble(&self, t: f64, y: &ChainState) -> Assembled {
@@ -559,6 +568,25 @@ fn solve_spd(
         5 => fixed!(5),
         6 => fixed!(6),
         _ => None,
+    }
+}
+
+/// The problem key that sets a launcher joint's spring, and the key it is set with (for
+/// messages: the simulation names the input at fault).
+fn joint_keys(joint: &str) -> (&'static str, &'static str) {
+    match joint {
+        "launcher_yaw" => ("launcher.frequency_hz", "launcher.inertia_kgm2"),
+        "launcher_pitch" => ("launcher.frequency_hz", "launcher.inertia_kgm2"),
+        "vehicle_pitch" => (
+            "launcher.vehicle_pitch_frequency_hz",
+            "launcher.vehicle_pitch_inertia_kgm2",
+        ),
+        "system_yaw" => (
+            "launcher.yaw_frequency_hz",
+            "launcher.system_yaw_inertia_loaded_kgm2",
+        ),
+        "pod_pitch" => ("launcher.pod_frequency_loaded_hz", "the pod's inertia"),
+        _ => ("launcher", "its inertias"),
     }
 }
 

@@ -57,9 +57,9 @@ pub enum SimError {
         phase: &'static str,
         source: NumericsError,
     },
-    #[error("the detent never releases: peak thrust {peak_n} N does not exceed the detent force {detent_n} N (rail.detent_force_n must be below the peak thrust)")]
+    #[error("rail.detent_force_n: the detent never releases: peak thrust {peak_n:?} N does not exceed the detent force {detent_n:?} N (it must be below the peak thrust)")]
     NeverReleased { peak_n: f64, detent_n: f64 },
-    #[error("the rocket never leaves its aft stop: the thrust (peak {peak_n} N) never exceeds its weight along the rail ({weight_n:.1} N at the launch elevation); lower launch.elevation_deg or raise the thrust")]
+    #[error("launch.elevation_deg: the rocket never leaves its aft stop: the thrust (peak {peak_n:?} N) never exceeds its weight along the rail ({weight_n:.1} N at the launch elevation); lower the elevation or raise rocket.thrust")]
     HeldByWeight { peak_n: f64, weight_n: f64 },
     #[error("{phase} phase: the rocket did not reach {target_m:.4} m of travel by t = {t_s:.3} s: {why}")]
     Stalled {
@@ -69,13 +69,14 @@ pub enum SimError {
         /// What holds it back, and the keys to look at.
         why: &'static str,
     },
-    #[error("the end condition was not reached by end.max_time_s = {0} s")]
+    #[error("end.max_time_s: the end condition was not reached by {0:?} s (raise it, or choose an end the flight reaches)")]
     EndNotReached(f64),
-    #[error("the end time {end_s} s comes before the end of guidance at {eog_s} s (end.time_s must be later)")]
+    #[error("end.time_s: the end time {end_s:?} s comes before the end of guidance at {eog_s:.4} s (it must be later)")]
     EndBeforeEog { end_s: f64, eog_s: f64 },
     #[error("rail twist: {0}")]
     Rail(String),
-    #[error("launcher static equilibrium under the rockets' weight not found: {0}")]
+    /// The launcher's static equilibrium under the rockets' weight (the message starts with the key at fault).
+    #[error("{0}")]
     Equilibrium(String),
     #[error("the system mass matrix is not positive definite")]
     MassMatrix,
@@ -85,16 +86,15 @@ pub enum SimError {
 }
 
 impl SimError {
-    /// A numerical failure (the integration broke down, the rail-twist or equilibrium
-    /// iteration did not converge, a mass matrix lost definiteness), or the input's fault (a
-    /// detent that never releases, a rocket that stalls on the rail, an end not reached by
-    /// `end.max_time_s`, …).
+    /// A numerical failure (the integration broke down, the rail-twist iteration did not
+    /// converge, a mass matrix lost definiteness), or the input's fault (a detent that never
+    /// releases, a rocket that stalls on the rail, a launcher too soft to carry the rockets'
+    /// weight, an end not reached by `end.max_time_s`, …).
     pub fn kind(&self) -> ErrorKind {
         match self {
-            SimError::Integration { .. }
-            | SimError::MassMatrix
-            | SimError::Rail(_)
-            | SimError::Equilibrium(_) => ErrorKind::Numerical,
+            SimError::Integration { .. } | SimError::MassMatrix | SimError::Rail(_) => {
+                ErrorKind::Numerical
+            }
             _ => ErrorKind::Input,
         }
     }

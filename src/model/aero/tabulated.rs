@@ -100,6 +100,16 @@ impl Tabulated {
     pub fn axial_table(&self) -> &Table1 {
         &self.axial
     }
+
+    /// C_Nα vs Mach, per rad.
+    pub fn normal_table(&self) -> &Table1 {
+        &self.normal_slope
+    }
+
+    /// C_mq vs Mach (per q·d/2V).
+    pub fn cmq_table(&self) -> &Table1 {
+        &self.pitch_damping
+    }
 }
 
 impl AeroModel for Tabulated {

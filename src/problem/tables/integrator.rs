@@ -72,12 +72,9 @@ pub(crate) fn build(ig: RawIntegrator) -> R<IntegratorSettings> {
         atol: check(
             "integrator.atol",
             ig.atol,
-            Range {
-                lo: 0.0,
-                hi: 1.0,
-                open_lo: true,
-                open_hi: false,
-            },
+            // Below 1e-20 the error test asks for digits no double holds near the state's scale
+            // (the step collapses).
+            closed(1e-20, 1.0),
         )?,
         h_max: match ig.h_max_s {
             // Steps below 1e-9 s would take billions of steps (and meet h_min = 1e-14).

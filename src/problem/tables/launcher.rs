@@ -7,7 +7,7 @@ use crate::model::launcher::{
     spring_from_frequency, PartBody, PivotAxis, PivotLauncher, SpringAxis, VehicleLauncher,
 };
 use crate::model::rocket::Rocket;
-use crate::problem::check::{check, closed, non_negative, open_positive, positive, Range};
+use crate::problem::check::{check, closed, non_negative, open_positive, positive};
 use crate::problem::error::{ProblemError, R};
 
 /// `launcher.kind`.
@@ -200,7 +200,9 @@ pub(crate) fn pivot(l: &RawPivot, rocket: &Rocket, first_cg_from_pivot_m: f64) -
                 "missing (give launcher.inertia_kgm2 or the per-axis key)",
             )
         })?;
-        let inertia_kgm2 = check(&ik, i, positive())?;
+        // From a gram·m² (a bare rail) to 1e9 kg·m² (a ship's deck), 1 mHz to 10 kHz: beyond,
+        // the launcher is a free body or the state overflows.
+        let inertia_kgm2 = check(&ik, i, closed(1e-6, 1e9))?;
         let (frequency_hz, damping_ratio) = if free {
             let (f, fk) = freq.ok_or_else(|| {
                 ProblemError::field(
@@ -208,16 +210,7 @@ pub(crate) fn pivot(l: &RawPivot, rocket: &Rocket, first_cg_from_pivot_m: f64) -
                     format!("missing: the {name} axis is free, so it needs a natural frequency (give launcher.frequency_hz or the per-axis key)"),
                 )
             })?;
-            let f = check(
-                &fk,
-                f,
-                Range {
-                    lo: 0.0,
-                    hi: 10_000.0,
-                    open_lo: true,
-                    open_hi: false,
-                },
-            )?;
+            let f = check(&fk, f, closed(1e-3, 10_000.0))?;
             let z = match zeta {
                 Some((z, zk)) => check(&zk, z, closed(0.0, 10.0))?,
                 None => 0.0,
@@ -359,27 +352,27 @@ pub(crate) fn vehicle(l: &RawVehicle, elevation: f64, carried: &[PartBody]) -> R
     let i_b = check(
         "launcher.vehicle_pitch_inertia_kgm2",
         l.vehicle_pitch_inertia_kgm2,
-        open_positive(1e9),
+        closed(1e-6, 1e9),
     )?;
     let f_b = check(
         "launcher.vehicle_pitch_frequency_hz",
         l.vehicle_pitch_frequency_hz,
-        open_positive(1000.0),
+        closed(1e-3, 1000.0),
     )?;
     let i_y = check(
         "launcher.system_yaw_inertia_loaded_kgm2",
         l.system_yaw_inertia_loaded_kgm2,
-        open_positive(1e9),
+        closed(1e-6, 1e9),
     )?;
     let f_y = check(
         "launcher.yaw_frequency_hz",
         l.yaw_frequency_hz,
-        open_positive(1000.0),
+        closed(1e-3, 1000.0),
     )?;
     let f_l = check(
         "launcher.pod_frequency_loaded_hz",
         l.pod_frequency_loaded_hz,
-        open_positive(1000.0),
+        closed(1e-3, 1000.0),
     )?;
     let pod_mass = check(
         "launcher.pod_mass_empty_kg",
@@ -397,7 +390,7 @@ pub(crate) fn vehicle(l: &RawVehicle, elevation: f64, carried: &[PartBody]) -> R
     let i_pod_trunnion = check(
         "launcher.pod_pitch_inertia_empty_kgm2",
         l.pod_pitch_inertia_empty_kgm2,
-        open_positive(1e9),
+        closed(1e-6, 1e9),
     )?;
     let i_pod_pitch_cm = i_pod_trunnion - pod_mass * (pod_cm.x * pod_cm.x + pod_cm.z * pod_cm.z);
     if i_pod_pitch_cm <= 0.0 {
@@ -412,7 +405,7 @@ pub(crate) fn vehicle(l: &RawVehicle, elevation: f64, carried: &[PartBody]) -> R
     let i_pod_yaw = check(
         "launcher.pod_yaw_inertia_empty_kgm2",
         l.pod_yaw_inertia_empty_kgm2,
-        open_positive(1e9),
+        closed(1e-6, 1e9),
     )?;
     for (i, c) in l.trunnion_m.iter().enumerate() {
         check(

@@ -12,7 +12,7 @@ use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
 use crate::problem::check::{
-    any, check, check_rel, closed, open_positive, positive, table, Range, MAX_BREAKPOINTS,
+    check, check_rel, closed, num, open_positive, positive, table, Range, MAX_BREAKPOINTS,
 };
 use crate::problem::error::{Errors, ProblemError, R};
 
@@ -190,6 +190,9 @@ pub(crate) fn imperfection(im: &RawImperfections) -> R<Imperfection> {
     })
 }
 
+/// Standard gravity, m/s² (for the thrust limit only; the flight uses the environment's).
+const STANDARD_GRAVITY: f64 = 9.80665;
+
 /// The rocket with its imperfection.
 pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -> R<Rocket> {
     // The body, the thrust and the aerodynamics are checked on their own, and their errors
@@ -205,13 +208,8 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         let mb = check_rel(
             "rocket.mass_burnout_kg",
             r.mass_burnout_kg,
-            Range {
-                lo: 0.0,
-                hi: m0,
-                open_lo: true,
-                open_hi: false,
-            },
-            "at most rocket.mass_ignition_kg",
+            closed(1e-4 * m0, m0),
+            "from 1e-4 to 1 × rocket.mass_ignition_kg: a propellant fraction of at most 99.99 %",
         )?;
         let ix0 = check(
             "rocket.inertia_axial_ignition_kgm2",
@@ -246,7 +244,33 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             closed(0.0, 2.0 * itb),
             "a rigid body's axial inertia is at most 2 × rocket.inertia_transverse_burnout_kgm2",
         )?;
-        let length = check("rocket.length_m", r.length_m, positive())?;
+        let length = check("rocket.length_m", r.length_m, open_positive(1e4))?;
+        // Radii of gyration within the body: a transverse one from L/1000 to L (the whole mass
+        // at the ends is L/2), an axial one of at least L/10⁴ (a rod of diameter L/5000);
+        // outside, the state overflows or the roll motion is too stiff to integrate.
+        for (key, i, m, lo, hi) in [
+            ("rocket.inertia_transverse_ignition_kgm2", it0, m0, 1e-6, 1.0),
+            ("rocket.inertia_transverse_burnout_kgm2", itb, mb, 1e-6, 1.0),
+            ("rocket.inertia_axial_ignition_kgm2", ix0, m0, 1e-8, f64::INFINITY),
+            ("rocket.inertia_axial_burnout_kgm2", ixb, mb, 1e-8, f64::INFINITY),
+        ] {
+            let ml2 = m * length * length;
+            let hi_note = if hi.is_finite() {
+                format!(" to {} ", num(hi))
+            } else {
+                " ".to_string()
+            };
+            check_rel(
+                key,
+                i,
+                closed(lo * ml2, hi * ml2),
+                &format!(
+                    "from {}{hi_note}× mass × rocket.length_m² = {} kg·m²: a radius of gyration within the body",
+                    num(lo),
+                    num(ml2)
+                ),
+            )?;
+        }
         let cg0 = check_rel(
             "rocket.cg_ignition_from_nose_m",
             r.cg_ignition_from_nose_m,
@@ -287,6 +311,20 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
     let all = (|| Some((body?, thrust?, aero?)))();
     let ((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle), thrust, aero) =
         errs.finish(all)?;
+    // At most 10⁴ g on the ignition mass (a gun-launched round sees some 10⁴ g; a rocket
+    // motor 10² g): beyond, the flight cannot be integrated.
+    let max_thrust = 1e4 * STANDARD_GRAVITY * m0;
+    if thrust.peak() > max_thrust {
+        return Err(ProblemError::field(
+            "rocket.thrust.force_n",
+            format!(
+                "the peak thrust {} N (after rocket.thrust.scale) is more than 10⁴ g on rocket.mass_ignition_kg = {} kg (allowed: at most {} N)",
+                num(thrust.peak()),
+                num(m0),
+                num(max_thrust.round())
+            ),
+        ));
+    }
 
     Ok(Rocket {
         mass_kg: Burn {
@@ -407,15 +445,18 @@ fn thrust(th: RawThrust, base_dir: &Path) -> R<ThrustCurve> {
 /// centre of pressure within two body lengths of the nose.
 fn aero(a: RawAero, length: f64) -> R<Tabulated> {
     let aero = Tabulated::new(
-        check(
+        // A reference area and length of the body: at most its length squared, and its length.
+        check_rel(
             "rocket.aero.reference_area_m2",
             a.reference_area_m2,
-            positive(),
+            open_positive(length * length),
+            "at most rocket.length_m²",
         )?,
-        check(
+        check_rel(
             "rocket.aero.reference_length_m",
             a.reference_length_m,
-            positive(),
+            open_positive(length),
+            "at most rocket.length_m",
         )?,
         mach_table(
             "rocket.aero.axial_mach",
@@ -447,7 +488,7 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
             vec![check(
                 "rocket.aero.roll_damping_clp",
                 a.roll_damping_clp,
-                any(),
+                closed(-1e4, 1e2),
             )?],
         )
         .map_err(|m| ProblemError::field("rocket.aero.roll_damping_clp", m.to_string()))?,
@@ -458,6 +499,27 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
             "rocket.aero.axial_force_coeff",
             "every entry is negative: C_A is positive for drag (a negative axial coefficient pushes the rocket forward)",
         ));
+    }
+    // Magnitudes no rocket has (a flat plate's C_A is about 1.2, a slender body's C_Nα 2 to
+    // 30 per rad, C_mq down to some −10⁴): beyond them the flight cannot be integrated.
+    for (key, tab, lo, hi) in [
+        (
+            "rocket.aero.axial_force_coeff",
+            aero.axial_table(),
+            -10.0,
+            100.0,
+        ),
+        (
+            "rocket.aero.normal_force_slope_per_rad",
+            aero.normal_table(),
+            -100.0,
+            1000.0,
+        ),
+        ("rocket.aero.pitch_damping_cmq", aero.cmq_table(), -1e6, 1e3),
+    ] {
+        for (i, v) in tab.ys().iter().enumerate() {
+            check(&format!("{key}[{i}]"), *v, closed(lo, hi))?;
+        }
     }
     for (i, v) in aero.cp_table().ys().iter().enumerate() {
         check(
