@@ -6,6 +6,7 @@
 use super::chain::{BodyLoad, Chain, ChainDynamics, ChainState, MAX_JOINTS};
 use super::{Phase, SimError};
 use crate::model::environment::Environment;
+use crate::model::launcher::JointKind;
 use crate::model::rocket::Rocket;
 use crate::model::thrust::ThrustCurve;
 use crate::numerics::{segmented, Direction, Event, IntegratorSettings};
@@ -223,11 +224,24 @@ impl ContactRun<'_> {
             steps += out.steps;
             evals += out.rhs_evals;
             if out.event.is_none() {
+                // A helical rail adds I_x k² to the mass the thrust drives along it (the
+                // screw joint's energy balance): when that dominates, the twist is at fault.
+                let lead = match self.chain.joints[screw].kind {
+                    JointKind::Screw { lead_rad_per_m } => lead_rad_per_m,
+                    _ => 0.0,
+                };
+                let spin_mass = self.rocket.inertia_axial_kgm2.ignition * lead * lead;
+                let (key, why) = if spin_mass > self.rocket.mass_kg.ignition {
+                    ("rail.twist_m_per_rev", "spinning the rocket up on the helical rail takes more of its thrust than moving it along (a longer twist, or more thrust)")
+                } else {
+                    ("rocket.thrust.force_n", "its thrust is spent before it clears the rail against its mass and weight (more thrust or impulse, a lighter rocket, or a lower launch.elevation_deg)")
+                };
                 return Err(SimError::Stalled {
+                    key,
                     phase: phase.name(),
                     target_m: travel,
                     t_s: out.t,
-                    why: "its thrust along the rail never overcomes its weight and the spin-up the rail twist demands (look at rocket.thrust, launch.elevation_deg and rail.twist_m_per_rev or rail.spin_at_eog_hz)",
+                    why,
                 });
             }
             y = out.y;

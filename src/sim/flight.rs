@@ -102,10 +102,11 @@ impl FlightPlan<'_> {
                 exit = None;
             } else {
                 return Err(SimError::Stalled {
+                    key: "tubes.exit_travel_m",
                     phase: "in-tube free flight",
                     target_m: m.exit_travel_m,
                     t_s: out.t,
-                    why: "it stops inside the tube after leaving its rail (look at rocket.thrust and tubes.exit_travel_m)",
+                    why: "it stops inside the tube after leaving its rail (a shorter tube, or more thrust: rocket.thrust)",
                 });
             }
         }

@@ -43,10 +43,11 @@ impl AxialTravel {
             vs.push(v);
             if v <= 0.0 && t > t_release + 1.0 || ss.len() > 200_000 {
                 return Err(SimError::Stalled {
+                    key: "salvo.impingement.travel_m",
                     phase: "exhaust impingement travel",
                     target_m: s_max,
                     t_s: t,
-                    why: "the departed rocket stops before its exhaust has passed the launcher (look at rocket.thrust and salvo.impingement.travel_m)",
+                    why: "the departed rocket stops before its exhaust has passed the launcher (a shorter impingement table, or more thrust: rocket.thrust)",
                 });
             }
         }

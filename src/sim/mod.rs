@@ -61,8 +61,10 @@ pub enum SimError {
     NeverReleased { peak_n: f64, detent_n: f64 },
     #[error("launch.elevation_deg: the rocket never leaves its aft stop: the thrust (peak {peak_n:?} N) never exceeds its weight along the rail ({weight_n:.1} N at the launch elevation); lower the elevation or raise rocket.thrust")]
     HeldByWeight { peak_n: f64, weight_n: f64 },
-    #[error("{phase} phase: the rocket did not reach {target_m:.4} m of travel by t = {t_s:.3} s: {why}")]
+    #[error("{key}: {phase} phase: the rocket did not reach {target_m:.4} m of travel by t = {t_s:.3} s: {why}")]
     Stalled {
+        /// The input most likely at fault.
+        key: &'static str,
         phase: &'static str,
         target_m: f64,
         t_s: f64,
