@@ -98,8 +98,21 @@ fn read_and_fly(d: &ProblemDoc) -> Result<(), String> {
         );
         msg
     })?;
-    let sim = Simulator::new(p.scenario).map_err(|e| e.to_string())?;
-    let tr = sim.run(false).map_err(|e| e.to_string())?;
+    // An input error found by a flight starts with the dotted key at fault, as a problem
+    // error does; a numerical failure (exit 1) need not.
+    let named = |e: launchopt::sim::SimError| {
+        let msg = e.to_string();
+        if e.kind() == launchopt::numerics::ErrorKind::Input {
+            let head = msg.split(':').next().unwrap_or("");
+            assert!(
+                head.contains('.') && !head.contains(' '),
+                "an input error found by a flight that does not start with its key: {msg}"
+            );
+        }
+        msg
+    };
+    let sim = Simulator::new(p.scenario).map_err(named)?;
+    let tr = sim.run(false).map_err(named)?;
     let end = &tr.summary.end;
     assert!(
         [end.x_m, end.y_m, end.z_m, end.speed_mps]
