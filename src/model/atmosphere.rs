@@ -1,7 +1,10 @@
 //! Atmosphere models: a constant-property atmosphere (Cochran 1980 App. C: "a constant density
 //! and temperature atmosphere which may be in steady motion") and the U.S. Standard Atmosphere
-//! 1976 (hydrostatic layers with linear temperature in geopotential altitude, 0–86 km; held at
-//! the 86 km values above).
+//! 1976 (hydrostatic layers with linear temperature in geopotential altitude, 0–86 km) with its
+//! upper atmosphere to 500 km (beyond, the scale height of 400–500 km): the standard's kinetic temperature (isothermal to 91 km, the
+//! elliptical segment to 110 km, 12 K/km to 120 km, then T∞ − (T∞ − T₁₂₀) e^(−λξ)) and its
+//! tabulated total density, interpolated log-linearly in geometric altitude (the standard
+//! integrates the diffusion of each species above 86 km; its tables are the reference here).
 
 /// Air properties at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,8 +64,79 @@ impl Atmosphere {
     }
 }
 
-/// US Standard Atmosphere 1976 below 86 km (NOAA-S/T 76-1562, eqs. 18, 23, 33a/b, 42).
+/// Geometric altitude where the lower atmosphere ends, m (US-1976: 86 km = 84 852 m
+/// geopotential).
+const Z_86_M: f64 = 86_000.0;
+
+/// US-1976 total density above 86 km, geometric altitude (km) and kg/m³ (NOAA-S/T 76-1562,
+/// Table I, to four figures). Log-linear interpolation between entries; beyond 1000 km, the
+/// scale height of the last interval.
+const UPPER_DENSITY: [(f64, f64); 16] = [
+    (86.0, 6.958e-6),
+    (90.0, 3.416e-6),
+    (95.0, 1.393e-6),
+    (100.0, 5.604e-7),
+    (110.0, 9.708e-8),
+    (120.0, 2.222e-8),
+    (130.0, 8.152e-9),
+    (140.0, 3.831e-9),
+    (150.0, 2.076e-9),
+    (160.0, 1.233e-9),
+    (180.0, 5.194e-10),
+    (200.0, 2.541e-10),
+    (250.0, 6.073e-11),
+    (300.0, 1.916e-11),
+    (400.0, 2.803e-12),
+    (500.0, 5.215e-13),
+];
+
+/// US-1976 kinetic temperature above 86 km, geometric altitude `z_km` (NOAA-S/T 76-1562,
+/// eqs. 25–31: isothermal 86–91 km; the elliptical segment 91–110 km with T_c = 263.1905 K,
+/// A = −76.3232 K, a = −19.9429 km; +12 K/km 110–120 km from 240 K; above 120 km
+/// T = T∞ − (T∞ − T₁₂₀) exp(−λ ξ), T∞ = 1000 K, T₁₂₀ = 360 K, λ = 0.01875 /km,
+/// ξ = (z − 120)(r₀ + 120)/(r₀ + z), r₀ = 6356.766 km).
+fn upper_temperature(z_km: f64) -> f64 {
+    const T7: f64 = 186.8673;
+    if z_km <= 91.0 {
+        T7
+    } else if z_km <= 110.0 {
+        let (tc, a_k, a_km) = (263.1905, -76.3232, -19.9429);
+        tc + a_k * (1.0 - ((z_km - 91.0) / a_km).powi(2)).max(0.0).sqrt()
+    } else if z_km <= 120.0 {
+        240.0 + 12.0 * (z_km - 110.0)
+    } else {
+        let r0 = R_EARTH_US76 / 1000.0;
+        let xi = (z_km - 120.0) * (r0 + 120.0) / (r0 + z_km);
+        1000.0 - (1000.0 - 360.0) * (-0.01875 * xi).exp()
+    }
+}
+
+/// US-1976 total density above 86 km (log-linear in [`UPPER_DENSITY`]).
+fn upper_density(z_km: f64) -> f64 {
+    let t = &UPPER_DENSITY;
+    let i = t
+        .windows(2)
+        .position(|w| z_km <= w[1].0)
+        .unwrap_or(t.len() - 2);
+    let ((z0, r0), (z1, r1)) = (t[i], t[i + 1]);
+    let f = (z_km - z0) / (z1 - z0);
+    (r0.ln() + f * (r1.ln() - r0.ln())).exp()
+}
+
+/// US Standard Atmosphere 1976 (NOAA-S/T 76-1562): eqs. 18, 23, 33a/b, 42 below 86 km; above,
+/// the upper atmosphere of [`upper_temperature`] and [`upper_density`].
 fn us1976(z_m: f64) -> Air {
+    if z_m > Z_86_M {
+        let z_km = z_m / 1000.0;
+        let t = upper_temperature(z_km);
+        return Air {
+            density_kgm3: upper_density(z_km),
+            temperature_k: t,
+            // The speed of sound of the lower atmosphere's air at this temperature (above
+            // 86 km the molecular weight falls; the standard defines no sound speed there).
+            speed_of_sound_mps: speed_of_sound(t),
+        };
+    }
     let z = z_m.max(-5_000.0);
     // Geopotential altitude (US-1976 eq. 18).
     let h = (R_EARTH_US76 * z / (R_EARTH_US76 + z)).min(TOP_GEOPOTENTIAL_M);
@@ -126,6 +200,52 @@ mod tests {
             assert!((a.temperature_k - t).abs() < 0.1, "z={z}: {a:?}");
         }
         assert!((us1976(0.0).speed_of_sound_mps - 340.294).abs() < 0.01);
+    }
+
+    /// Above 86 km: the temperature formulas at their segment ends (isothermal 186.87 K to
+    /// 91 km, 240 K at 110 km, 360 K at 120 km, towards T∞ = 1000 K) and the tabulated density
+    /// at its nodes; the lower atmosphere's own 86 km density meets the table's first entry.
+    #[test]
+    fn us1976_upper_atmosphere() {
+        let lower = {
+            let h = (R_EARTH_US76 * Z_86_M / (R_EARTH_US76 + Z_86_M)).min(TOP_GEOPOTENTIAL_M);
+            let i = LAYERS.len() - 1;
+            let (t_b, p_b) = layer_bases()[i];
+            let (t, p) = layer(t_b, p_b, LAYERS[i].1, h - LAYERS[i].0);
+            (p / (R_AIR * t), t)
+        };
+        assert!((lower.0 / 6.958e-6 - 1.0).abs() < 2e-3, "{lower:?}");
+        // Below 86 km the temperature is the molecular-scale one, T_M = 186.946 K at 86 km;
+        // the kinetic temperature there is T_M · M/M₀ = 186.8673 K (US-1976 eq. 22, M/M₀ =
+        // 0.999579): a 0.08 K step.
+        assert!((lower.1 - 186.946).abs() < 0.01, "{lower:?}");
+        for (z, t) in [
+            (86.0, 186.8673),
+            (91.0, 186.8673),
+            (100.0, 195.08),
+            (110.0, 240.0),
+            (120.0, 360.0),
+            (150.0, 634.39),
+            (200.0, 854.56),
+            (300.0, 976.01),
+            (400.0, 995.83),
+        ] {
+            let a = us1976(z * 1000.0 + 1e-6);
+            assert!((a.temperature_k - t).abs() < 0.05, "z={z} km: {a:?}");
+        }
+        for (z, rho) in UPPER_DENSITY {
+            assert!((upper_density(z) / rho - 1.0).abs() < 1e-12, "z={z}");
+        }
+        // Monotone and continuous across 86 km.
+        let below = us1976(Z_86_M);
+        let above = us1976(Z_86_M + 1e-3);
+        assert!((above.density_kgm3 / below.density_kgm3 - 1.0).abs() < 3e-3);
+        let mut last = f64::INFINITY;
+        for k in 0..=200 {
+            let r = us1976(86_000.0 + 2_000.0 * k as f64).density_kgm3;
+            assert!(r < last && r > 0.0);
+            last = r;
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod gravity;
 pub mod imperfection;
 pub mod launch;
 pub mod launcher;
+pub mod pitch_control;
 pub mod rail;
 pub mod rocket;
 pub mod rounds;

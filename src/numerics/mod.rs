@@ -7,7 +7,8 @@
 //! - counter-based random streams ([`random`]), the scalar distributions drawn from them
 //!   ([`distribution`]) and space-filling samples ([`sampling`]);
 //! - frames and rotations ([`frames`]), one-dimensional tables ([`table`]);
-//! - a dense front end to the clarabel QP solver ([`qp`]).
+//! - a dense front end to the clarabel QP solver ([`qp`]);
+//! - the algebraic Riccati equation and the linear-quadratic regulator ([`riccati`]).
 
 pub mod distribution;
 pub(crate) mod dopri5;
@@ -16,6 +17,7 @@ pub mod frames;
 pub(crate) mod ode;
 pub mod qp;
 pub mod random;
+pub mod riccati;
 pub(crate) mod rk4;
 pub mod sampling;
 pub(crate) mod segmented;
@@ -57,6 +59,9 @@ pub enum NumericsError {
     QpSolver(String),
     #[error("sampling: {0}")]
     Sampling(String),
+    /// A Riccati equation without a stabilising solution, or malformed data.
+    #[error("Riccati equation: {0}")]
+    Riccati(String),
 }
 
 /// What an error says about its cause; it decides the command line's exit code.
