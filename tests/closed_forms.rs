@@ -385,3 +385,77 @@ fn simulate_summary_apogee_and_impact_match_the_vacuum_ballistic_closed_form() {
         epsilon = 1e-9
     );
 }
+
+/// A ballistic arc on the spherical, non-rotating earth against the Kepler ellipse
+/// (`environment.ground = "sphere"`, inverse-square gravity μ = g R²; e.g. Bate, Mueller &
+/// White 1971 §1.6–1.7): from the burnout state r, v (earth-centred), the orbit's
+/// h = r × v, ε = V²/2 − μ/r, a = −μ/2ε, e = v × h/μ − r̂ give the apogee radius a(1 + e) and
+/// the true anomaly at the sphere r = R on the way down, cos ν = (h²/μR − 1)/e; the ground
+/// range is R times the central angle from the launch point to burnout plus ν_impact − ν_bo.
+/// Vacuum (ρ = 1e-12 kg/m³); a 45° shot of the Cochran rocket and one with six times its
+/// thrust (1400 km up, 4700 km of range), apogee and range to 1e-6 relative (measured: 1e-9).
+#[test]
+fn a_ballistic_arc_on_the_spherical_earth_is_a_kepler_ellipse() {
+    use launchopt::model::gravity::{EARTH_RADIUS_M, G0};
+    use launchopt::problem::ProblemDoc;
+    for scale in [1.0, 6.0] {
+        let mut d = ProblemDoc::load(std::path::Path::new(
+            "problems/cochran1980_nontipoff_loaded.toml",
+        ))
+        .unwrap();
+        d.set("environment.density_kgm3", 1e-12).unwrap();
+        for (k, v) in [
+            ("environment.gravity", "inverse_square"),
+            ("environment.ground", "sphere"),
+            ("end.condition", "impact"),
+        ] {
+            d.set_toml(k, toml::Value::String(v.into())).unwrap();
+        }
+        d.set("launch.elevation_deg", 45.0).unwrap();
+        d.set("rocket.thrust.scale", scale).unwrap();
+        d.set("end.max_time_s", 3000.0).unwrap();
+        d.set("integrator.rtol", 1e-11).unwrap();
+        d.set("integrator.atol", 1e-11).unwrap();
+        let p = d.validate().unwrap();
+        let centre = p.scenario.env.earth_centre();
+        let sim = Simulator::new(p.scenario).unwrap().nominal();
+        let s = sim.run(false).unwrap().summary;
+        assert_eq!(s.burnout_state_at, "burnout");
+        let b = &s.burnout;
+        let mu = G0 * EARTH_RADIUS_M * EARTH_RADIUS_M;
+        let r = Vector3::new(b.x_m, b.y_m, b.z_m) - centre;
+        let v = Vector3::new(b.vx_mps, b.vy_mps, b.vz_mps);
+        let h = r.cross(&v);
+        let energy = v.norm_squared() / 2.0 - mu / r.norm();
+        let a = -mu / (2.0 * energy);
+        let e_vec = v.cross(&h) / mu - r / r.norm();
+        let e = e_vec.norm();
+        let apogee = a * (1.0 + e) - EARTH_RADIUS_M;
+        let nu_bo = {
+            let c = (e_vec.dot(&r) / (e * r.norm())).clamp(-1.0, 1.0).acos();
+            if r.dot(&v) >= 0.0 {
+                c
+            } else {
+                2.0 * PI - c
+            }
+        };
+        let p_semi = h.norm_squared() / mu;
+        let nu_impact = 2.0 * PI
+            - ((p_semi / EARTH_RADIUS_M - 1.0) / e)
+                .clamp(-1.0, 1.0)
+                .acos();
+        let launch_foot = -centre;
+        let to_burnout = launch_foot.cross(&r).norm().atan2(launch_foot.dot(&r));
+        let range = EARTH_RADIUS_M * (to_burnout + nu_impact - nu_bo);
+        let got_apogee = s.flight.apogee.expect("an apogee").altitude_m;
+        let got_range = s.ground_range_m.expect("a ground range on the sphere");
+        eprintln!(
+            "thrust ×{scale}: apogee {got_apogee:.3} m (Kepler {apogee:.3}), ground range {got_range:.3} m (Kepler {range:.3}); along the azimuth on the tangent plane {:.3} m",
+            s.range_along_azimuth_m
+        );
+        assert_relative_eq!(got_apogee, apogee, max_relative = 1e-6);
+        assert_relative_eq!(got_range, range, max_relative = 1e-6);
+        // The sphere matters: the flat-earth reading of the same flight differs.
+        assert!((s.range_along_azimuth_m - got_range).abs() > 1e-5 * got_range);
+    }
+}

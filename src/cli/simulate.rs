@@ -218,6 +218,9 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
         "  range along the azimuth {:.2} m   distance from the launch point {:.2} m (horizontal)",
         s.range_along_azimuth_m, s.distance_from_launch_m
     );
+    if let Some(g) = s.ground_range_m {
+        println!("  ground range          {g:.2} m (great circle on the spherical earth)");
+    }
     let f = &s.flight;
     match &f.apogee {
         Some(a) => println!(

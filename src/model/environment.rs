@@ -4,7 +4,19 @@
 use nalgebra::Vector3;
 
 use super::atmosphere::{Air, Atmosphere};
-use super::gravity::Gravity;
+use super::gravity::{Gravity, EARTH_RADIUS_M};
+
+/// The shape of the ground the flight ends on and altitudes are measured from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Ground {
+    /// The plane z = pivot height (flat earth; Cochran 1980 App. C).
+    #[default]
+    Plane,
+    /// The sphere of radius [`EARTH_RADIUS_M`] whose top is the plane's foot of the pivot, its
+    /// centre that of the inverse-square gravity (a spherical, non-rotating earth, as NASA flew
+    /// the Aerobee 150A trajectories of Radulescu 2016 §3).
+    Sphere,
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Environment {
@@ -14,6 +26,7 @@ pub struct Environment {
     pub gravity: Gravity,
     /// Height of the pivot O above the ground, m (ground plane is z = pivot height).
     pub pivot_height_m: f64,
+    pub ground: Ground,
 }
 
 impl Environment {
@@ -23,10 +36,52 @@ impl Environment {
         self.gravity.at(r, self.pivot_height_m)
     }
 
-    /// Altitude above the ground of earth-frame position `r`.
+    /// Altitude above the ground of earth-frame position `r`: above the plane, or above the
+    /// sphere (|r − c| − R_E, c the earth centre below the launch site).
     #[inline]
     pub fn altitude(&self, r: &Vector3<f64>) -> f64 {
-        self.pivot_height_m - r.z
+        match self.ground {
+            Ground::Plane => self.pivot_height_m - r.z,
+            Ground::Sphere => (r - self.earth_centre()).norm() - EARTH_RADIUS_M,
+        }
+    }
+
+    /// The earth centre in E: R_E below the ground under the pivot.
+    #[inline]
+    pub fn earth_centre(&self) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.pivot_height_m + EARTH_RADIUS_M)
+    }
+
+    /// On a spherical ground: the great-circle distance from the launch point's foot to the
+    /// foot of `r` (R_E times the angle between them at the centre); `None` on a plane.
+    pub fn ground_range(&self, r: &Vector3<f64>) -> Option<f64> {
+        match self.ground {
+            Ground::Plane => None,
+            Ground::Sphere => {
+                let c = self.earth_centre();
+                let (a, b) = (-c, r - c);
+                // atan2(|a × b|, a · b): accurate at small and large angles alike.
+                Some(EARTH_RADIUS_M * a.cross(&b).norm().atan2(a.dot(&b)))
+            }
+        }
+    }
+
+    /// The rate of change of [`Environment::altitude`] at `r` moving with velocity `v`.
+    #[inline]
+    pub fn climb_rate(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        match self.ground {
+            Ground::Plane => -v.z,
+            Ground::Sphere => v.dot(&(r - self.earth_centre()).normalize()),
+        }
+    }
+
+    /// The angle of velocity `v` below the local horizontal at `r` (positive descending).
+    pub fn descent_angle(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        let up = match self.ground {
+            Ground::Plane => -Vector3::z(),
+            Ground::Sphere => (r - self.earth_centre()).normalize(),
+        };
+        (-v.dot(&up) / v.norm()).clamp(-1.0, 1.0).asin()
     }
 
     #[inline]

@@ -118,10 +118,12 @@ impl FlightPlan<'_> {
             _ => f64::INFINITY,
         };
         let (saz, caz) = self.azimuth_rad.sin_cos();
-        let ground = self.env.pivot_height_m;
+        let env = self.env;
         // Downrange distance: along the launch azimuth.
         let g_range = move |_t: f64, y: &FlightState| caz * y[0] + saz * y[1] - x_target;
-        let g_impact = move |_t: f64, y: &FlightState| y[2] - ground;
+        // Impact: the altitude above the ground (plane or sphere) falls through zero.
+        let g_impact =
+            move |_t: f64, y: &FlightState| -env.altitude(&Vector3::new(y[0], y[1], y[2]));
         let events_range = [Event {
             g: &g_range,
             direction: Direction::Rising,

@@ -83,6 +83,10 @@ pub struct Summary {
     /// Horizontal distance of the centre of mass at the end from the launch point (the pivot
     /// O), in any direction, m.
     pub distance_from_launch_m: f64,
+    /// On a spherical ground (`environment.ground = "sphere"`): the great-circle distance from
+    /// the launch point to the foot of the end point, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_range_m: Option<f64>,
     /// At impact (end.condition = "impact"): its time, speed and angle below the horizontal.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub impact: Option<ImpactSummary>,
@@ -523,8 +527,8 @@ impl Recorder {
             dynamic_pressure_pa: 0.5 * air.density_kgm3 * v_air * v_air,
             altitude_m: env.altitude(&r),
         };
-        // Height rate: z is down, the ground plane level.
-        self.track(t, &extremes, vel.norm(), -vel.z);
+        // Height rate: z is down over a plane; over a sphere, the velocity along the local up.
+        self.track(t, &extremes, vel.norm(), env.climb_rate(&r, &vel));
         if !self.on {
             return;
         }
@@ -572,6 +576,7 @@ mod air_and_apogee_tests {
             wind_mps: Vector3::from(wind),
             gravity: Gravity::Flat { g: 9.80665 },
             pivot_height_m: 5.0,
+            ground: Default::default(),
         }
     }
 

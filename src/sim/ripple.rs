@@ -20,6 +20,7 @@ use super::record::{
 use super::simulator::Simulator;
 use super::strip::detrend;
 use super::SimError;
+use crate::model::environment::Ground;
 use crate::model::imperfection::RoundDraw;
 use crate::model::rocket::Rocket;
 use crate::model::rounds::BiasStrip;
@@ -346,6 +347,9 @@ impl<'a> RippleRun<'a> {
         };
         let (saz, caz) = s.launch.azimuth_rad.sin_cos();
         let end = &c.end;
+        let f_end = &flight.end;
+        let end_r = Vector3::new(f_end.x_m, f_end.y_m, f_end.z_m);
+        let end_v = Vector3::new(f_end.vx_mps, f_end.vy_mps, f_end.vz_mps);
         let summary = Summary {
             detent_release_s: end.t_release,
             tipoff_start_s: end.tipoff_start,
@@ -355,10 +359,15 @@ impl<'a> RippleRun<'a> {
             burnout_state_at: flight.burnout_state_at,
             range_along_azimuth_m: caz * flight.end.x_m + saz * flight.end.y_m,
             distance_from_launch_m: flight.end.x_m.hypot(flight.end.y_m),
+            ground_range_m: s.env.ground_range(&end_r),
             impact: (s.end == EndCondition::Impact).then_some(ImpactSummary {
                 t_s: flight.end.t_s,
                 speed_mps: flight.end.speed_mps,
-                angle_rad: -flight.end.gamma_rad,
+                // Below the local horizontal (on a sphere, that of the impact point).
+                angle_rad: match s.env.ground {
+                    Ground::Plane => -flight.end.gamma_rad,
+                    Ground::Sphere => s.env.descent_angle(&end_r, &end_v),
+                },
             }),
             flight: c.rec.flight,
             end: flight.end,

@@ -63,6 +63,7 @@ pub fn vacuum() -> Environment {
         wind_mps: Vector3::zeros(),
         gravity: Gravity::None,
         pivot_height_m: 0.0,
+        ground: Default::default(),
     }
 }
 

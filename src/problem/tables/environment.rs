@@ -4,10 +4,10 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 
 use crate::model::atmosphere::Atmosphere;
-use crate::model::environment::Environment;
+use crate::model::environment::{Environment, Ground};
 use crate::model::gravity::{Gravity, G0};
 use crate::problem::check::{check, closed, open_positive};
-use crate::problem::error::R;
+use crate::problem::error::{ProblemError, R};
 
 /// `environment.atmosphere`.
 #[derive(Deserialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -28,6 +28,15 @@ pub enum GravityKind {
     Flat,
     InverseSquare,
     None,
+}
+
+/// `environment.ground`.
+#[derive(Deserialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GroundKind {
+    #[default]
+    Plane,
+    Sphere,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -51,6 +60,9 @@ pub struct RawEnvironment {
     pub g_mps2: f64,
     #[serde(default)]
     pub pivot_height_m: f64,
+    /// "plane" (flat earth) or "sphere" (with inverse-square gravity).
+    #[serde(default)]
+    pub ground: GroundKind,
 }
 
 impl Default for RawEnvironment {
@@ -64,6 +76,7 @@ impl Default for RawEnvironment {
             gravity: GravityKind::Flat,
             g_mps2: g0(),
             pivot_height_m: 0.0,
+            ground: GroundKind::Plane,
         }
     }
 }
@@ -129,6 +142,24 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
         GravityKind::InverseSquare => Gravity::InverseSquare { g_surface: g },
         GravityKind::None => Gravity::None,
     };
+    // A spherical ground needs the central gravity whose centre it shares.
+    let ground = match (e.ground, e.gravity) {
+        (GroundKind::Plane, _) => Ground::Plane,
+        (GroundKind::Sphere, GravityKind::InverseSquare) => Ground::Sphere,
+        (GroundKind::Sphere, other) => {
+            return Err(ProblemError::field(
+                "environment.ground",
+                format!(
+                    "\"sphere\" needs environment.gravity = \"inverse_square\" (the gravity of a spherical earth), not \"{}\"",
+                    match other {
+                        GravityKind::Flat => "flat",
+                        GravityKind::None => "none",
+                        GravityKind::InverseSquare => "inverse_square",
+                    }
+                ),
+            ))
+        }
+    };
     let env = Environment {
         atmosphere,
         wind_mps: Vector3::from(e.wind_mps),
@@ -140,6 +171,7 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
             e.pivot_height_m,
             closed(0.0, 10_000.0),
         )?,
+        ground,
     };
     Ok(env)
 }
