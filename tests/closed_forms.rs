@@ -459,3 +459,76 @@ fn a_ballistic_arc_on_the_spherical_earth_is_a_kepler_ellipse() {
         assert!((s.range_along_azimuth_m - got_range).abs() > 1e-5 * got_range);
     }
 }
+
+/// A vertical shot on the rotating earth (`environment.earth_rotation`, flat apparent gravity):
+/// after burnout in vacuum the relative motion ẍ = g − 2 Ω × ẋ is linear with constant
+/// coefficients, so the state after a time τ is exp(M τ) applied to the burnout state (M the
+/// 7 × 7 matrix of (r, v, 1); nalgebra's Padé exponential) — the simulator must agree to 1e-6
+/// relative in position. Against the classical first-order deflection of a vertical shot,
+/// δy = −Ω cos φ (w τ² − g τ³/3) (east positive; −(4/3) Ω cos φ w³/g² when it lands at its
+/// launch height, a westward drift; e.g. Goldstein, *Classical Mechanics* §4.10), the neglected
+/// terms are of relative order Ω τ: tolerance 2 Ω τ.
+#[test]
+fn a_vertical_shot_on_the_rotating_earth_drifts_west_as_the_closed_form_says() {
+    use launchopt::model::environment::EARTH_ROTATION_RADPS;
+    use launchopt::model::gravity::G0;
+    use launchopt::problem::ProblemDoc;
+    use nalgebra::{DMatrix, DVector};
+    let lat = 40f64.to_radians();
+    let mut d = ProblemDoc::load(std::path::Path::new(
+        "problems/cochran1980_nontipoff_loaded.toml",
+    ))
+    .unwrap();
+    d.set("environment.density_kgm3", 1e-12).unwrap();
+    d.set_toml("environment.earth_rotation", toml::Value::Boolean(true))
+        .unwrap();
+    d.set("environment.latitude_deg", 40.0).unwrap();
+    d.set_toml("end.condition", toml::Value::String("impact".into()))
+        .unwrap();
+    d.set("launch.elevation_deg", 90.0).unwrap();
+    d.set("end.max_time_s", 3000.0).unwrap();
+    d.set("integrator.rtol", 1e-11).unwrap();
+    d.set("integrator.atol", 1e-11).unwrap();
+    let p = d.validate().unwrap();
+    let w = p
+        .scenario
+        .env
+        .earth_rotation_radps
+        .expect("a rotating earth");
+    let sim = Simulator::new(p.scenario).unwrap().nominal();
+    let s = sim.run(false).unwrap().summary;
+    assert_eq!(s.burnout_state_at, "burnout");
+    let (b, e) = (&s.burnout, &s.end);
+    let tau = e.t_s - b.t_s;
+    // Exact: d/dt (r, v, 1) = M (r, v, 1), M = [0 I 0; 0 −2[Ω]× g; 0 0 0].
+    let mut m = DMatrix::<f64>::zeros(7, 7);
+    let cross = |a: Vector3<f64>| {
+        DMatrix::from_row_slice(3, 3, &[0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0])
+    };
+    for i in 0..3 {
+        m[(i, 3 + i)] = 1.0;
+    }
+    m.view_mut((3, 3), (3, 3)).copy_from(&(cross(w) * -2.0));
+    m[(5, 6)] = G0;
+    let x0 = DVector::from_row_slice(&[b.x_m, b.y_m, b.z_m, b.vx_mps, b.vy_mps, b.vz_mps, 1.0]);
+    let x = (m * tau).exp() * x0;
+    let got = Vector3::new(e.x_m, e.y_m, e.z_m);
+    let want = Vector3::new(x[0], x[1], x[2]);
+    let travel = (got - Vector3::new(b.x_m, b.y_m, b.z_m)).norm();
+    eprintln!("rotating earth, vertical shot at 40°: τ = {tau:.2} s, end {got:?}, exact {want:?}");
+    assert!(
+        (got - want).norm() < 1e-6 * travel,
+        "{got:?} against {want:?}"
+    );
+    // The classical first-order westward drift from burnout (w up, east = +y).
+    let up = -b.vz_mps;
+    let drift = -EARTH_ROTATION_RADPS * lat.cos() * (up * tau * tau - G0 * tau.powi(3) / 3.0);
+    let got_drift = e.y_m - b.y_m - b.vy_mps * tau;
+    eprintln!("drift east {got_drift:.3} m, first-order closed form {drift:.3} m");
+    assert!(got_drift < -100.0, "a westward drift of hundreds of metres");
+    assert_relative_eq!(
+        got_drift,
+        drift,
+        max_relative = 2.0 * EARTH_ROTATION_RADPS * tau
+    );
+}

@@ -27,6 +27,20 @@ pub struct Environment {
     /// Height of the pivot O above the ground, m (ground plane is z = pivot height).
     pub pivot_height_m: f64,
     pub ground: Ground,
+    /// The earth's angular velocity in E when the earth turns (`None`: an inertial frame).
+    /// With earth rotation E is the launch site's north-east-down frame (x north, y east,
+    /// z down), Ω_E = Ω (cos φ, 0, −sin φ) at latitude φ, and the launch azimuth is measured
+    /// from north (Duncan's launcher frame, which "rotates with the earth").
+    pub earth_rotation_radps: Option<Vector3<f64>>,
+}
+
+/// The earth's sidereal rotation rate, rad/s (IERS: 7.292115e-5).
+pub const EARTH_ROTATION_RADPS: f64 = 7.292_115e-5;
+
+/// The earth's angular velocity in the north-east-down frame at latitude `latitude_rad`.
+pub fn earth_rotation_ned(latitude_rad: f64) -> Vector3<f64> {
+    let (s, c) = latitude_rad.sin_cos();
+    Vector3::new(EARTH_ROTATION_RADPS * c, 0.0, -EARTH_ROTATION_RADPS * s)
 }
 
 impl Environment {
@@ -64,6 +78,22 @@ impl Environment {
                 Some(EARTH_RADIUS_M * a.cross(&b).norm().atan2(a.dot(&b)))
             }
         }
+    }
+
+    /// The apparent acceleration of the rotating frame E at `r` moving with velocity `v`:
+    /// Coriolis −2 Ω × v, and the centrifugal −Ω × (Ω × (r − c)) about the earth centre c when
+    /// gravity is the inverse-square attraction (a flat gravity g is the local apparent
+    /// gravity, which already holds it). The relative-motion equation of a frame turning at a
+    /// constant rate (e.g. Goldstein, *Classical Mechanics*, 3rd ed., §4.10).
+    pub fn frame_acceleration(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+        let w = self.earth_rotation_radps?;
+        let coriolis = -2.0 * w.cross(v);
+        Some(match self.gravity {
+            Gravity::InverseSquare { .. } => {
+                coriolis - w.cross(&w.cross(&(r - self.earth_centre())))
+            }
+            _ => coriolis,
+        })
     }
 
     /// The rate of change of [`Environment::altitude`] at `r` moving with velocity `v`.

@@ -87,7 +87,7 @@ pub fn ignored_keys(s: &Scenario, own: &[String]) -> Vec<String> {
             &["environment.density_kgm3", "environment.temperature_k"]
         }
     };
-    ignored
+    let mut w: Vec<String> = ignored
         .iter()
         .filter(|k| own.iter().any(|o| o == *k))
         .map(|k| {
@@ -99,5 +99,9 @@ pub fn ignored_keys(s: &Scenario, own: &[String]) -> Vec<String> {
                 }
             )
         })
-        .collect()
+        .collect();
+    if s.env.earth_rotation_radps.is_none() && own.iter().any(|o| o == "environment.latitude_deg") {
+        w.push("environment.latitude_deg: ignored without environment.earth_rotation = true (the earth does not turn)".into());
+    }
+    w
 }

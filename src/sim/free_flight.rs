@@ -10,6 +10,7 @@
 //! State (14): r, v in E; unit quaternion of N (N → E, w x y z); roll φ of the body in N;
 //! Ω = angular velocity in N components (p, q_N, r_N).
 //!   m v̇ = R_b (F_thrust + F_aero) + m g                (Cochran 1980 eq. A-6; Duncan eqs. 5, 9, 15)
+//!         [− 2 m Ω_E × v − m Ω_E × (Ω_E × (r − c)) on a rotating earth, `Environment::frame_acceleration`]
 //!   J_N Ω̇ = M_N − ω_N × (J_N Ω) − J̇_N Ω, ω_N = (0, q_N, r_N), J_N = R_x(φ) J_b R_x(φ)ᵀ
 //!                                                     (Duncan eq. 14 / Cochran eq. A-8 written in N;
 //!                                                     the İ ω terms are left out, see `sim::chain`)
@@ -126,7 +127,11 @@ impl FreeFlight<'_> {
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let force_body = thrust.force + aero.force;
         let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);
-        let accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        let mut accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        // A rotating earth: Coriolis and centrifugal accelerations of the frame E.
+        if let Some(a) = self.env.frame_acceleration(&r, &v) {
+            accel += a;
+        }
         let moment_n = rx * moment_b;
         let frame_rate = Vector3::new(0.0, omega_n.y, omega_n.z);
         let jb = ms.inertia;
@@ -162,7 +167,13 @@ impl FreeFlight<'_> {
             }
         };
         let q = Quaternion::new(y[6], y[7], y[8], y[9]);
-        let qd = q * Quaternion::new(0.0, 0.0, omega_n.y, omega_n.z) * 0.5;
+        // Ω carries the inertial angular velocity (Euler's equations need it); the attitude is
+        // relative to E, which turns at Ω_E: N turns relative to E at ω_N − R_Nᵀ Ω_E.
+        let frame_rel = match self.env.earth_rotation_radps {
+            None => frame_rate,
+            Some(w) => frame_rate - rn.transpose() * w,
+        };
+        let qd = q * Quaternion::new(0.0, frame_rel.x, frame_rel.y, frame_rel.z) * 0.5;
         let mut d = FlightState::zeros();
         d.fixed_rows_mut::<3>(0).copy_from(&v);
         d.fixed_rows_mut::<3>(3).copy_from(&accel);

@@ -577,6 +577,7 @@ mod air_and_apogee_tests {
             gravity: Gravity::Flat { g: 9.80665 },
             pivot_height_m: 5.0,
             ground: Default::default(),
+            earth_rotation_radps: None,
         }
     }
 

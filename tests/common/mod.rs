@@ -64,6 +64,7 @@ pub fn vacuum() -> Environment {
         gravity: Gravity::None,
         pivot_height_m: 0.0,
         ground: Default::default(),
+        earth_rotation_radps: None,
     }
 }
 

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 
 use crate::model::atmosphere::Atmosphere;
-use crate::model::environment::{Environment, Ground};
+use crate::model::environment::{earth_rotation_ned, Environment, Ground};
 use crate::model::gravity::{Gravity, G0};
 use crate::problem::check::{check, closed, open_positive};
 use crate::problem::error::{ProblemError, R};
@@ -63,6 +63,12 @@ pub struct RawEnvironment {
     /// "plane" (flat earth) or "sphere" (with inverse-square gravity).
     #[serde(default)]
     pub ground: GroundKind,
+    /// The earth turns under the flight (Coriolis, and centrifugal with inverse-square
+    /// gravity); E is then north-east-down at `latitude_deg`.
+    #[serde(default)]
+    pub earth_rotation: bool,
+    #[serde(default)]
+    pub latitude_deg: Option<f64>,
 }
 
 impl Default for RawEnvironment {
@@ -77,6 +83,8 @@ impl Default for RawEnvironment {
             g_mps2: g0(),
             pivot_height_m: 0.0,
             ground: GroundKind::Plane,
+            earth_rotation: false,
+            latitude_deg: None,
         }
     }
 }
@@ -160,6 +168,23 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
             ))
         }
     };
+    let earth_rotation_radps = match (e.earth_rotation, e.latitude_deg) {
+        (true, Some(lat)) => Some(earth_rotation_ned(
+            check("environment.latitude_deg", lat, closed(-90.0, 90.0))?.to_radians(),
+        )),
+        (true, None) => {
+            return Err(ProblemError::field(
+                "environment.latitude_deg",
+                "missing: a rotating earth needs the launch latitude (degrees, north positive)",
+            ))
+        }
+        (false, Some(lat)) => {
+            // Ignored without rotation (a warning says so when the file gives it).
+            check("environment.latitude_deg", lat, closed(-90.0, 90.0))?;
+            None
+        }
+        (false, None) => None,
+    };
     let env = Environment {
         atmosphere,
         wind_mps: Vector3::from(e.wind_mps),
@@ -172,6 +197,7 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
             closed(0.0, 10_000.0),
         )?,
         ground,
+        earth_rotation_radps,
     };
     Ok(env)
 }
