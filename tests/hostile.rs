@@ -452,3 +452,106 @@ fn no_nan_inf_or_null_in_any_successful_output() {
     let found: Vec<String> = outputs.iter().filter_map(|p| bad(p)).collect();
     assert!(found.is_empty(), "{found:?}");
 }
+
+/// Outputs aimed at special paths: a device is written in place (never replaced by a file), a
+/// symbolic link is followed (the link stays a link), a shard file may not overwrite its
+/// problem, and a merge may not write over a shard.
+#[cfg(unix)]
+#[test]
+fn special_output_paths_are_written_through_never_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = run(&["simulate", PROBLEM, "--out", "/dev/null"]);
+    assert_eq!(code, 0, "{err}");
+    let m = std::fs::metadata("/dev/null").unwrap();
+    assert!(m.file_type().is_char_device(), "/dev/null was replaced");
+    let real = dir.path().join("real.csv");
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let (code, _, err) = run(&["simulate", PROBLEM, "--csv", link.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read_to_string(&real).unwrap().starts_with("t_s,"));
+    // A shard written onto its own problem file is refused, and the file is untouched.
+    for e in std::fs::read_dir(root().join("problems")).unwrap() {
+        let e = e.unwrap().path();
+        std::fs::copy(&e, dir.path().join(e.file_name().unwrap())).unwrap();
+    }
+    let p = dir.path().join("cochran1980_montecarlo.toml");
+    let before = std::fs::read(&p).unwrap();
+    let ps = p.to_str().unwrap();
+    let (code, _, err) = run(&["montecarlo", ps, "--n", "4", "--shard", "0/2", "--out", ps]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is an input of this run"), "{err}");
+    assert_eq!(std::fs::read(&p).unwrap(), before);
+    let shard = dir.path().join("s0.json");
+    let (code, _, err) = run(&[
+        "montecarlo",
+        ps,
+        "--n",
+        "4",
+        "--shard",
+        "0/1",
+        "--out",
+        shard.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s = shard.to_str().unwrap();
+    let (code, _, err) = run(&["merge", s, s]);
+    assert_eq!(code, 2, "{err}");
+    assert!(shard.is_file());
+}
+
+/// Inputs that never end or are too large are refused at once: a device as the problem file,
+/// a pod of more tubes than any launcher has; a run that fails writes nothing.
+#[test]
+fn endless_inputs_are_refused_and_failed_runs_write_nothing() {
+    let t = std::time::Instant::now();
+    let (code, _, err) = run(&["simulate", "/dev/zero"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("16777216 bytes"), "{err}");
+    let cols = format!(
+        "tubes.column_offsets_m=[{}]",
+        (0..2000)
+            .map(|i| format!("{}.0", i))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let (code, _, err) = run(&["simulate", "problems/mrl1977_6in.toml", "--set", &cols]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("tubes.column_offsets_m") && err.contains("at most 1000"),
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs_f64() < 10.0, "{:?}", t.elapsed());
+    // A trade whose every design fails (a spin no rail twist gives) exits 2 and writes nothing.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let (code, _, err) = run(&[
+        "trade",
+        PROBLEM,
+        "--x",
+        "rail.spin_at_eog_hz",
+        "--from",
+        "900",
+        "--to",
+        "950",
+        "--step",
+        "50",
+        "--y",
+        "launcher.damping_ratio",
+        "--from",
+        "0.1",
+        "--to",
+        "0.2",
+        "--step",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert!(!out.exists(), "a failed trade wrote {}", out.display());
+}

@@ -414,8 +414,9 @@ fn threads_and_shards_give_the_same_bytes() {
     );
 }
 
-/// A sample that cannot fly is counted and listed with its draws and the reason, and the run
-/// exits non-zero when more than `max_failure_fraction` fail (the outputs are still written).
+/// A sample that cannot fly is counted and listed with the reason, and the run exits non-zero
+/// when more than `max_failure_fraction` fail — writing nothing (a failed run leaves no
+/// output); the terminal lists every failed sample.
 #[test]
 fn failed_samples_are_listed_and_fail_the_run() {
     let tmp = tempfile::tempdir().unwrap();
@@ -445,18 +446,27 @@ fn failed_samples_are_listed_and_fail_the_run() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("max_failure_fraction"), "{err}");
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("montecarlo.json")).unwrap()).unwrap();
-    let failures = json["failures"].as_array().unwrap();
-    assert!(!failures.is_empty());
-    assert!(failures[0]["reason"].as_str().unwrap().contains("detent"));
-    assert!(failures[0]["draw"]["keys"][0].as_f64().unwrap() > 8170.0);
-    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.contains(",failed,")));
-    assert_eq!(
-        json["samples_flown"].as_u64().unwrap() + failures.len() as u64,
-        10
+    assert!(!out.exists(), "a failed run wrote {}", out.display());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let listed: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.trim_start().starts_with("failed sample"))
+        .collect();
+    assert!(!listed.is_empty(), "{stdout}");
+    assert!(
+        listed.iter().all(|l| l.contains("rail.detent_force_n")),
+        "{stdout}"
     );
+    let (flown, failed) = stdout
+        .split_once(" flown, ")
+        .and_then(|(a, b)| {
+            let flown = a.rsplit('(').next()?.trim().parse::<usize>().ok()?;
+            let failed = b.split(' ').next()?.parse::<usize>().ok()?;
+            Some((flown, failed))
+        })
+        .expect("the sample counts");
+    assert_eq!(flown + failed, 10);
+    assert_eq!(failed, listed.len());
 }
 
 /// `--target-ci` stops at a batch boundary when the CEP ratio's interval is narrow enough, and

@@ -23,7 +23,9 @@ pub const SCALES: [f64; 6] = [1e-3, 1e-3, 1e-2, 1e-2, 0.1, 0.1];
 pub struct IdealSolution {
     /// Which inputs may change.
     pub allowed: &'static str,
-    /// Δs, or None when the restricted problem is infeasible within the bounds.
+    /// Δs; omitted when the restricted problem is infeasible within the bounds (its status
+    /// says why).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub delta: Option<[f64; 6]>,
     pub status: String,
 }

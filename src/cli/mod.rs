@@ -9,6 +9,7 @@ mod montecarlo;
 mod simulate;
 mod solve;
 mod sweep;
+mod text;
 mod trade;
 
 use std::path::PathBuf;
@@ -289,7 +290,7 @@ impl From<ReportError> for Failure {
 
 /// A path as the file system will resolve it: canonical when it exists, else its canonical
 /// parent joined with its name (relative paths against the working directory).
-fn resolved(p: &std::path::Path) -> PathBuf {
+pub(crate) fn resolved(p: &std::path::Path) -> PathBuf {
     if let Ok(c) = p.canonicalize() {
         return c;
     }
@@ -410,7 +411,11 @@ static RUN_WARNINGS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::
 /// and keep it for the run's JSON outputs.
 pub fn warn_run(message: String) {
     use std::io::Write as _;
-    let _ = writeln!(std::io::stderr(), "warning: {message}");
+    let _ = writeln!(
+        std::io::stderr(),
+        "warning: {}",
+        text::terminal_safe(&message)
+    );
     if let Ok(mut w) = RUN_WARNINGS.lock() {
         w.push(message);
     }
@@ -432,7 +437,7 @@ pub fn run_warnings() -> Vec<String> {
 /// Print a study's load warnings on stderr.
 pub fn warn(study: &Study) {
     for w in &study.problem.warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", text::terminal_safe(w));
     }
 }
 
@@ -528,7 +533,11 @@ pub fn run() -> ExitCode {
         Err(payload) => match print_failure(payload.as_ref()) {
             Some(message) => {
                 use std::io::Write as _;
-                let _ = writeln!(std::io::stderr(), "error: {message}");
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "error: {}",
+                    text::terminal_safe(&message)
+                );
                 ExitCode::from(1)
             }
             None => std::panic::resume_unwind(payload),
@@ -643,7 +652,11 @@ fn run_command() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             use std::io::Write as _;
-            let _ = writeln!(std::io::stderr(), "error: {}", f.message);
+            let _ = writeln!(
+                std::io::stderr(),
+                "error: {}",
+                text::terminal_safe(&f.message)
+            );
             ExitCode::from(f.code)
         }
     }

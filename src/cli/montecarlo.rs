@@ -163,6 +163,8 @@ fn write_result(
 }
 
 pub fn run(a: Args<'_>) -> Result<(), Failure> {
+    // The output (a shard file or a directory) must not be an input of the run.
+    super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
     let study = load(a.problem, a.sets)?;
     let mc = MonteCarlo::new(&study.doc)?;
     let n = a.n.unwrap_or(mc.spec().samples as u64);
@@ -299,7 +301,12 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     // The run's own warnings join the problem's in montecarlo.json.
     result.identity.warnings.extend(run_warnings());
     result.identity.warnings.extend(missed.iter().cloned());
-    write_result(a.out, &result, &records)?;
+    // A failed run (too many samples failed, none flown) writes nothing; an interrupted one
+    // writes what it has.
+    let st = status(&result);
+    if st.is_ok() || result.interrupted {
+        write_result(a.out, &result, &records)?;
+    }
     print_summary(&result);
     if let Some((rel, Some(w))) = reached {
         println!(
@@ -310,13 +317,30 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         );
     }
     if let Some(m) = missed {
-        eprintln!("warning: {m}");
+        eprintln!("warning: {}", super::text::terminal_safe(&m));
     }
-    status(&result)
+    st
+}
+
+/// The first number of a JSON value that no flight produces (non-finite, or |x| ≥ 1e12).
+fn first_implausible(v: &serde_json::Value) -> Option<f64> {
+    match v {
+        serde_json::Value::Number(n) => n.as_f64().filter(|x| !x.is_finite() || x.abs() >= 1e12),
+        serde_json::Value::Array(a) => a.iter().find_map(first_implausible),
+        serde_json::Value::Object(o) => o.values().find_map(first_implausible),
+        _ => None,
+    }
 }
 
 /// `launchopt merge DIR SHARD…`.
 pub fn merge_run(dir: &Path, shards: &[PathBuf]) -> Result<(), Failure> {
+    let out = super::resolved(dir);
+    if let Some(s) = shards.iter().find(|s| super::resolved(s) == out) {
+        return Err(Failure::input(format!(
+            "{}: is a shard file of this merge; give the output directory another path",
+            s.display()
+        )));
+    }
     let mut files_in = Vec::with_capacity(shards.len());
     for p in shards {
         let bytes = std::fs::read(p).map_err(|e| {
@@ -328,11 +352,28 @@ pub fn merge_run(dir: &Path, shards: &[PathBuf]) -> Result<(), Failure> {
                 p.display()
             ))
         })?;
+        // A shard written by this program holds finite values of physical size; one edited or
+        // damaged is refused, not merged into statistics that overflow.
+        for (i, r) in shard.records.iter().enumerate() {
+            let v = serde_json::to_value(r).unwrap_or(serde_json::Value::Null);
+            if let Some(x) = first_implausible(&v) {
+                return Err(Failure::input(format!(
+                    "{}: record {i} holds {x:e}, not a value a flight produces (|x| < 1e12): the shard file is damaged",
+                    p.display()
+                )));
+            }
+        }
         files_in.push((p.display().to_string(), shard));
     }
     let (identity, records) = merge(files_in).map_err(|e| Failure::input(e.to_string()))?;
     let result = MonteCarloResult::of(identity, &records, false);
-    write_result(Some(dir), &result, &records)?;
+    let st = status(&result);
+    if st.is_ok() {
+        write_result(Some(dir), &result, &records)?;
+    }
+    for w in &result.identity.warnings {
+        eprintln!("warning: {}", super::text::terminal_safe(w));
+    }
     print_summary(&result);
-    status(&result)
+    st
 }

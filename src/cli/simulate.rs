@@ -33,7 +33,7 @@ pub fn run(
         _ => None,
     };
     let sim = Simulator::new(scenario).map_err(|e| match (spin_hz, &e) {
-        (Some(f), SimError::Stalled { .. } | SimError::Rail(_)) => Failure::input(format!(
+        (Some(f), SimError::Stalled { .. }) => Failure::input(format!(
             "rail.spin_at_eog_hz: cannot find a rail twist that gives {f} Hz at end of guidance: {e}"
         )),
         _ => Failure::from(e),

@@ -92,6 +92,16 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     let t = trade(&obj, x, y, &stop, &|| bar.inc(1));
     bar.finish_and_clear();
     let cautions = cautions(&t);
+    // A grid with no design flown is a failure, and writes nothing.
+    if !t.interrupted && t.points.iter().all(|p| p.failure.is_some()) {
+        return Err(Failure::runtime(format!(
+            "no design of the grid could be evaluated (first: {})",
+            t.points
+                .first()
+                .and_then(|p| p.failure.clone())
+                .unwrap_or_default()
+        )));
+    }
     if let Some(dir) = a.out {
         let mut warnings = warnings_of(&study);
         warnings.extend(cautions.iter().cloned());
@@ -102,7 +112,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     }
     print_summary(study.name(), &t, au);
     for c in cautions {
-        eprintln!("warning: {c}");
+        eprintln!("warning: {}", super::text::terminal_safe(&c));
     }
     if t.interrupted || stop.load(Ordering::Relaxed) {
         let done = t
@@ -116,15 +126,6 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
                 "interrupted after {done} of {n} designs (the designs not flown are marked \"interrupted\"; \"interrupted\": true in trade.json)"
             ),
         });
-    }
-    if t.points.iter().all(|p| p.failure.is_some()) {
-        return Err(Failure::runtime(format!(
-            "no design of the grid could be evaluated (first: {})",
-            t.points
-                .first()
-                .and_then(|p| p.failure.clone())
-                .unwrap_or_default()
-        )));
     }
     Ok(())
 }

@@ -83,19 +83,8 @@ impl ProblemDoc {
     /// on one of them is a cycle, reported once with the whole chain).
     fn load_chain(path: &Path, chain: &mut Vec<PathBuf>) -> Result<ProblemDoc, ProblemError> {
         let depth = chain.len();
-        // A problem file is a few kilobytes; 16 MB is refused before it is read.
-        if let Ok(m) = std::fs::metadata(path) {
-            if m.len() > MAX_FILE_BYTES {
-                return Err(ProblemError::file(
-                    path,
-                    format!(
-                        "the problem file is {} bytes (at most {MAX_FILE_BYTES})",
-                        m.len()
-                    ),
-                ));
-            }
-        }
-        let text = std::fs::read_to_string(path)
+        // A problem file is a few kilobytes; more than 16 MB is refused.
+        let text = read_limited(path)
             .map_err(|e| ProblemError::file(path, format!("cannot read the problem file: {e}")))?;
         let base_dir = path
             .parent()
@@ -462,6 +451,24 @@ impl ProblemDoc {
 /// The largest problem file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
+/// A text file of at most [`MAX_FILE_BYTES`], read without trusting its reported size (a
+/// device such as /dev/zero reports none and never ends).
+pub(crate) fn read_limited(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let f = std::fs::File::open(path)?;
+    if f.metadata()?.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(std::io::Error::other(format!(
+            "it is larger than {MAX_FILE_BYTES} bytes (the most a problem or motor file may be)"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| std::io::Error::other("it is not UTF-8 text"))
+}
+
 /// Tables a problem may leave out, which `--set` creates when it sets one of their keys (a
 /// misspelt table is still an error).
 const OPTIONAL_TABLES: [&str; 9] = [
@@ -485,7 +492,11 @@ fn optional_table(parts: &[&str]) -> bool {
 fn printable(s: &str) -> String {
     s.chars()
         .map(|c| {
-            if c.is_control() {
+            // Control characters, and the invisible ones that reorder or break a line
+            // (bidirectional overrides, line separators, zero-width marks).
+            if c.is_control()
+                || matches!(c, '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2069}' | '\u{feff}')
+            {
                 c.escape_default().to_string()
             } else {
                 c.to_string()

@@ -98,7 +98,7 @@ pub(crate) fn path_error(
 ) -> ProblemError {
     let path = e.path().to_string();
     let inner = e.into_inner();
-    let msg = unknown_variant(inner.message());
+    let msg = allowed_hint(&unknown_variant(inner.message()));
     let mut field = match (path.as_str(), prefix) {
         (".", p) => p.to_string(),
         (p, "") => p.to_string(),
@@ -118,6 +118,41 @@ pub(crate) fn path_error(
         };
     }
     ProblemError::field(&field, format!("{source}: {msg}"))
+}
+
+/// serde's type errors with what is allowed: a count is a whole number, an untagged choice
+/// lists its forms.
+fn allowed_hint(msg: &str) -> String {
+    const UNTAGGED: [(&str, &str); 3] = [
+        (
+            "untagged enum RawStrip",
+            "allowed: true or \"static\", \"linear\", false or \"none\"",
+        ),
+        (
+            "untagged enum RawOrder",
+            "allowed: \"report\", or a list of tube numbers",
+        ),
+        (
+            "untagged enum RawCoefficient",
+            "allowed: one number, or a list of numbers, one per Mach breakpoint",
+        ),
+    ];
+    if let Some((_, allowed)) = UNTAGGED.iter().find(|(name, _)| msg.contains(name)) {
+        return format!("{msg} ({allowed})");
+    }
+    for (expected, allowed) in [
+        ("expected u64", "allowed: a whole number ≥ 0"),
+        ("expected u32", "allowed: a whole number ≥ 0"),
+        ("expected usize", "allowed: a whole number ≥ 0"),
+        ("expected i64", "allowed: a whole number"),
+        ("expected f64", "allowed: a number"),
+        ("expected a boolean", "allowed: true or false"),
+    ] {
+        if msg.contains(expected) {
+            return format!("{msg} ({allowed})");
+        }
+    }
+    msg.to_string()
 }
 
 /// serde's "unknown variant `x`, expected `a` or `b`" in the project's words:

@@ -44,12 +44,46 @@ impl Drop for Staged {
     }
 }
 
+/// Where an output really goes: a symbolic link is followed to its target (the link stays a
+/// link), and a target that is not a regular file — a device such as /dev/null, a FIFO — is
+/// written in place (`true`), never replaced by a renamed file.
+fn target(path: &Path) -> (PathBuf, bool) {
+    let real = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).unwrap_or_else(|_| {
+            // A link to a file not yet there: write where it points.
+            match std::fs::read_link(path) {
+                Ok(t) if t.is_absolute() => t,
+                Ok(t) => path.parent().unwrap_or(Path::new(".")).join(t),
+                Err(_) => path.to_path_buf(),
+            }
+        }),
+        _ => path.to_path_buf(),
+    };
+    let special = std::fs::metadata(&real)
+        .map(|m| !m.is_file() && !m.is_dir())
+        .unwrap_or(false);
+    (real, special)
+}
+
+/// Write `bytes` straight into a special file (a device, a FIFO).
+fn write_in_place(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+    f.write_all(bytes)?;
+    f.flush()
+}
+
 /// `bytes` in a temp file in `path`'s directory, ready to be renamed onto `path`.
 fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<Staged> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    if !dir.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!("the directory {} does not exist", dir.display()),
+        ));
+    }
     let mut tmp = tempfile::Builder::new()
         .prefix(".launchopt-")
         .tempfile_in(dir)?;
@@ -82,7 +116,11 @@ impl Staged {
 
 /// Write `bytes` to `path` atomically.
 pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    stage(path, bytes)?.persist(path)
+    let (path, special) = target(path);
+    if special {
+        return write_in_place(&path, bytes);
+    }
+    stage(&path, bytes)?.persist(&path)
 }
 
 /// Write several files as one set: all are staged before any is renamed; a file already at a
@@ -90,8 +128,19 @@ pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// (the new files removed, the old ones restored), so a failure leaves neither a partial nor a
 /// mixed set. The error names the file that failed.
 pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), ReportError> {
+    // Links followed; special files (devices, FIFOs) written in place, first (they cannot be
+    // rolled back, and a failure there leaves the regular outputs untouched).
+    let targets: Vec<(PathBuf, bool)> = files.iter().map(|(p, _)| target(p)).collect();
+    for ((path, special), (_, bytes)) in targets.iter().zip(files) {
+        if *special {
+            write_in_place(path, bytes).map_err(|e| ReportError::io(path, e))?;
+        }
+    }
     let mut staged = Vec::with_capacity(files.len());
-    for (path, bytes) in files {
+    for ((path, special), (_, bytes)) in targets.iter().zip(files) {
+        if *special {
+            continue;
+        }
         let tmp = stage(path, bytes).map_err(|e| ReportError::io(path, e))?;
         staged.push((path, tmp));
     }

@@ -75,7 +75,8 @@ pub enum SimError {
     EndNotReached(f64),
     #[error("end.time_s: the end time {end_s:?} s comes before the end of guidance at {eog_s:.4} s (it must be later)")]
     EndBeforeEog { end_s: f64, eog_s: f64 },
-    #[error("rail twist: {0}")]
+    /// No rail twist gives the spin asked for (the message starts with the key).
+    #[error("{0}")]
     Rail(String),
     /// The launcher's static equilibrium under the rockets' weight (the message starts with the key at fault).
     #[error("{0}")]
@@ -88,15 +89,13 @@ pub enum SimError {
 }
 
 impl SimError {
-    /// A numerical failure (the integration broke down, the rail-twist iteration did not
-    /// converge, a mass matrix lost definiteness), or the input's fault (a detent that never
-    /// releases, a rocket that stalls on the rail, a launcher too soft to carry the rockets'
-    /// weight, an end not reached by `end.max_time_s`, …).
+    /// A numerical failure (the integration broke down, a mass matrix lost definiteness), or
+    /// the input's fault (a detent that never releases, a rocket that stalls on the rail, a
+    /// spin no rail twist gives, a launcher too soft to carry the rockets' weight, an end not
+    /// reached by `end.max_time_s`, …).
     pub fn kind(&self) -> ErrorKind {
         match self {
-            SimError::Integration { .. } | SimError::MassMatrix | SimError::Rail(_) => {
-                ErrorKind::Numerical
-            }
+            SimError::Integration { .. } | SimError::MassMatrix => ErrorKind::Numerical,
             _ => ErrorKind::Input,
         }
     }

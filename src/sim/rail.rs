@@ -31,7 +31,9 @@ impl ResolvedRail {
 
     /// Twist length per revolution, m (none for a straight rail).
     pub fn twist_m_per_rev(&self) -> Option<f64> {
-        (self.lead_rad_per_m != 0.0).then(|| 2.0 * PI / self.lead_rad_per_m)
+        (self.lead_rad_per_m != 0.0)
+            .then(|| 2.0 * PI / self.lead_rad_per_m)
+            .filter(|t| t.is_finite())
     }
 
     /// Resolve `rail`; `speed_at_last_contact` flies the reference rocket (nominal, rigid
@@ -79,6 +81,6 @@ pub fn lead_for_spin(
         }
     }
     Err(SimError::Rail(format!(
-        "the twist for a {spin_hz} Hz spin at EOG did not converge"
+        "rail.spin_at_eog_hz: no rail twist found for {spin_hz} Hz at end of guidance: the tighter twist that spin needs slows the rocket so much (its spin-up takes the thrust) that k = 2πf/V(k) does not converge in 50 steps (a lower spin, a longer rail or more thrust)"
     )))
 }

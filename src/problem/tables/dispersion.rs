@@ -140,6 +140,9 @@ fn fixed() -> RollAtIgnition {
     RollAtIgnition::Fixed
 }
 
+/// The largest wind tolerance, m/s (a hurricane's gusts).
+const WIND_MAX_MPS: f64 = 100.0;
+
 /// Most samples a run may ask for.
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
@@ -226,10 +229,43 @@ fn raw(field: &str, r: &RawDistribution) -> R<Distribution> {
     distribution(field, r.distribution, r.sigma, r.low, r.high)
 }
 
+/// The size of a distribution's draws: σ, or the larger end of a bounded support.
+fn spread(d: &Distribution) -> f64 {
+    match *d {
+        Distribution::Normal { sigma }
+        | Distribution::Rayleigh { sigma }
+        | Distribution::HalfNormal { sigma } => sigma,
+        Distribution::Uniform { low, high } | Distribution::TruncatedNormal { low, high, .. } => {
+            low.abs().max(high.abs())
+        }
+    }
+}
+
+/// A tolerance no hardware has is an input error (its samples would fly to non-finite
+/// states): σ, or the larger end of a bounded support, at most `max`.
+fn sized(field: &str, d: Distribution, max: f64) -> R<Distribution> {
+    let size = spread(&d);
+    if size > max {
+        let what = match d {
+            Distribution::Uniform { .. } | Distribution::TruncatedNormal { .. } => "low and high",
+            _ => "sigma",
+        };
+        return Err(ProblemError::field(
+            &format!("{field}.{}", if what == "sigma" { "sigma" } else { "high" }),
+            format!(
+                "{what} {} is beyond any tolerance of this quantity (allowed: at most {})",
+                num(size),
+                num(max)
+            ),
+        ));
+    }
+    Ok(d)
+}
+
 /// A magnitude with a uniform direction: its draws must be ≥ 0.
-fn magnitude(field: &str, r: &Option<RawDistribution>) -> R<Option<Distribution>> {
+fn magnitude(field: &str, r: &Option<RawDistribution>, max: f64) -> R<Option<Distribution>> {
     let Some(r) = r else { return Ok(None) };
-    let d = raw(field, r)?;
+    let d = sized(field, raw(field, r)?, max)?;
     let (lo, _) = d.support();
     if lo < 0.0 {
         return Err(ProblemError::field(
@@ -247,7 +283,8 @@ fn magnitude(field: &str, r: &Option<RawDistribution>) -> R<Option<Distribution>
 /// `strict`).
 fn scale(field: &str, r: &Option<RawDistribution>, strict: bool) -> R<Option<Distribution>> {
     let Some(r) = r else { return Ok(None) };
-    let d = raw(field, r)?;
+    // A relative deviation: at most ×10 either way.
+    let d = sized(field, raw(field, r)?, 10.0)?;
     let (lo, _) = d.support();
     let bad = if strict { lo <= -1.0 } else { lo < -1.0 };
     if bad {
@@ -274,8 +311,10 @@ fn scale(field: &str, r: &Option<RawDistribution>, strict: bool) -> R<Option<Dis
 }
 
 /// An unbounded quantity (an aim error, a wind component).
-fn free(field: &str, r: &Option<RawDistribution>) -> R<Option<Distribution>> {
-    r.as_ref().map(|r| raw(field, r)).transpose()
+fn free(field: &str, r: &Option<RawDistribution>, max: f64) -> R<Option<Distribution>> {
+    r.as_ref()
+        .map(|r| raw(field, r).and_then(|d| sized(field, d, max)))
+        .transpose()
 }
 
 /// `[dispersion]` without its generic keys' nominal values and support checks, which need the
@@ -312,9 +351,9 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
                     ));
                 }
                 WindTolerance::PerAxis {
-                    x_mps: free("dispersion.wind.x_mps", &w.x_mps)?,
-                    y_mps: free("dispersion.wind.y_mps", &w.y_mps)?,
-                    z_mps: free("dispersion.wind.z_mps", &w.z_mps)?,
+                    x_mps: free("dispersion.wind.x_mps", &w.x_mps, WIND_MAX_MPS)?,
+                    y_mps: free("dispersion.wind.y_mps", &w.y_mps, WIND_MAX_MPS)?,
+                    z_mps: free("dispersion.wind.z_mps", &w.z_mps, WIND_MAX_MPS)?,
                 }
             }
             WindDirection::Uniform => {
@@ -330,8 +369,8 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
                         ));
                     }
                 }
-                let speed =
-                    magnitude("dispersion.wind.speed_mps", &w.speed_mps)?.ok_or_else(|| {
+                let speed = magnitude("dispersion.wind.speed_mps", &w.speed_mps, WIND_MAX_MPS)?
+                    .ok_or_else(|| {
                         ProblemError::field(
                             "dispersion.wind.speed_mps",
                             "missing: a wind from a uniform direction needs its speed distribution",
@@ -348,13 +387,15 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
         thrust_misalignment_rad: magnitude(
             &format!("{F}.thrust_misalignment_rad"),
             &d.thrust_misalignment_rad,
+            0.2,
         )?,
-        thrust_offset_m: magnitude(&format!("{F}.thrust_offset_m"), &d.thrust_offset_m)?,
+        thrust_offset_m: magnitude(&format!("{F}.thrust_offset_m"), &d.thrust_offset_m, 1.0)?,
         dynamic_imbalance_rad: magnitude(
             &format!("{F}.dynamic_imbalance_rad"),
             &d.dynamic_imbalance_rad,
+            0.2,
         )?,
-        cg_offset_m: magnitude(&format!("{F}.cg_offset_m"), &d.cg_offset_m)?,
+        cg_offset_m: magnitude(&format!("{F}.cg_offset_m"), &d.cg_offset_m, 1.0)?,
         roll_at_ignition_uniform: d.roll_at_ignition == RollAtIgnition::Uniform,
         impulse_scale: scale(&format!("{F}.impulse_scale"), &d.impulse_scale, true)?,
         burn_time_scale: scale(&format!("{F}.burn_time_scale"), &d.burn_time_scale, true)?,
@@ -364,8 +405,12 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
             &d.normal_force_scale,
             false,
         )?,
-        elevation_error_rad: free(&format!("{F}.elevation_error_rad"), &d.elevation_error_rad)?,
-        azimuth_error_rad: free(&format!("{F}.azimuth_error_rad"), &d.azimuth_error_rad)?,
+        elevation_error_rad: free(
+            &format!("{F}.elevation_error_rad"),
+            &d.elevation_error_rad,
+            0.5,
+        )?,
+        azimuth_error_rad: free(&format!("{F}.azimuth_error_rad"), &d.azimuth_error_rad, 0.5)?,
         launcher_frequency_scale: scale(
             &format!("{F}.launcher_frequency_scale"),
             &d.launcher_frequency_scale,

@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::model::rail::{Rail, RailTwist};
 use crate::model::rocket::Rocket;
-use crate::problem::check::{check, closed, non_negative, Range};
+use crate::problem::check::{check, closed, non_negative, num, Range};
 use crate::problem::error::{ProblemError, R};
 
 #[derive(Deserialize, Debug, Clone)]
@@ -43,6 +43,17 @@ pub(crate) fn build(r: &RawRail, rocket: &Rocket) -> R<Rail> {
         r.tipoff_length_m,
         closed(0.0, 100.0),
     )?;
+    // A phase shorter than a micrometre of travel cannot be located by its end event (the
+    // travel changes by less than the integrator resolves): 0 (none) or at least 1e-6 m.
+    if tipoff > 0.0 && tipoff < 1e-6 {
+        return Err(ProblemError::field(
+            "rail.tipoff_length_m",
+            format!(
+                "value {} is shorter than 1e-6 m (allowed: 0 for no tip-off, or [1e-6, 100])",
+                num(tipoff)
+            ),
+        ));
+    }
     let tip_pivot = match (tipoff > 0.0, r.tipoff_pivot_from_nose_m) {
         (true, None) => {
             return Err(ProblemError::field(
@@ -78,6 +89,15 @@ pub(crate) fn build(r: &RawRail, rocket: &Rocket) -> R<Rail> {
         }
         (Some(f), None) => {
             let f = check("rail.spin_at_eog_hz", f, closed(0.0, 1000.0))?;
+            if f > 0.0 && f < 1e-6 {
+                return Err(ProblemError::field(
+                    "rail.spin_at_eog_hz",
+                    format!(
+                        "value {} is below 1e-6 Hz (allowed: 0 for straight rails, or [1e-6, 1000])",
+                        num(f)
+                    ),
+                ));
+            }
             if f == 0.0 {
                 RailTwist::Straight
             } else {

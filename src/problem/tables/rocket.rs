@@ -362,20 +362,7 @@ fn thrust(th: RawThrust, base_dir: &Path) -> R<ThrustCurve> {
         (None, None, Some(file)) => {
             let path = base_dir.join(&file);
             let field = "rocket.thrust.eng_file";
-            if let Ok(m) = std::fs::metadata(&path) {
-                if m.len() > crate::problem::MAX_FILE_BYTES {
-                    return Err(ProblemError::field(
-                        field,
-                        format!(
-                            "'{}' is {} bytes (at most {})",
-                            path.display(),
-                            m.len(),
-                            crate::problem::MAX_FILE_BYTES
-                        ),
-                    ));
-                }
-            }
-            let text = std::fs::read_to_string(&path).map_err(|e| {
+            let text = crate::problem::read_limited(&path).map_err(|e| {
                 ProblemError::field(field, format!("cannot read '{}': {e}", path.display()))
             })?;
             let (t, f) = parse_eng(&text, &path.display().to_string())

@@ -143,6 +143,13 @@ pub fn report_order(rows: usize, columns: &[f64]) -> Vec<usize> {
 /// Rounds a problem may fire in all (ripples × rounds per ripple).
 pub const MAX_ROUNDS_FIRED: u64 = 50_000;
 
+/// Tubes a pod may have (the largest multiple launchers carry a few dozen).
+pub const MAX_TUBES: usize = 1_000;
+
+/// Breakpoints of the exhaust-impingement table (its load is looked up along every departed
+/// rocket's travel, for every tube, at every step).
+pub const MAX_IMPINGEMENT_BREAKPOINTS: usize = 1_000;
+
 pub(crate) fn tubes(
     t: &RawTubes,
     rocket: &Rocket,
@@ -158,6 +165,20 @@ pub(crate) fn tubes(
                 "is empty: the tube pattern needs at least one row and one column",
             ));
         }
+    }
+    let count = t
+        .row_heights_m
+        .len()
+        .saturating_mul(t.column_offsets_m.len());
+    if count > MAX_TUBES {
+        return Err(ProblemError::field(
+            "tubes.column_offsets_m",
+            format!(
+                "{} rows × {} columns = {count} tubes (at most {MAX_TUBES})",
+                t.row_heights_m.len(),
+                t.column_offsets_m.len()
+            ),
+        ));
     }
     for (i, h) in t.row_heights_m.iter().enumerate() {
         check(
@@ -435,6 +456,15 @@ fn draws(im: &RawSalvoImperfections, n: usize) -> R<Draws> {
 }
 
 fn impingement(ip: &RawImpingement) -> R<Impingement> {
+    if ip.travel_m.len() > MAX_IMPINGEMENT_BREAKPOINTS {
+        return Err(ProblemError::field(
+            "salvo.impingement.travel_m",
+            format!(
+                "has {} entries (at most {MAX_IMPINGEMENT_BREAKPOINTS})",
+                ip.travel_m.len()
+            ),
+        ));
+    }
     let tab = table(
         "salvo.impingement.travel_m",
         ip.travel_m.clone(),
