@@ -532,3 +532,53 @@ fn a_vertical_shot_on_the_rotating_earth_drifts_west_as_the_closed_form_says() {
         max_relative = 2.0 * EARTH_ROTATION_RADPS * tau
     );
 }
+
+/// Altitude-compensated thrust (`rocket.thrust.nozzle_exit_area_m2`): the pressure term
+/// (p_ref − p_a) A_e of the thrust equation. With no gravity, no air to speak of (ρ = 1e-12,
+/// so p_a ≈ 1e-7 Pa), straight rails and a rigid launcher, the nominal rocket's speed is ∫ F/m dt along its
+/// axis, so a table measured at p_ref = 1e5 Pa with A_e = 0.01 m² adds ΔF = 1000 N while the
+/// motor burns and the burnout speed grows by ΔF ∫ dt/m(t) from release to burnout (the mass
+/// flow follows the table, not the ambient pressure). Agreement 1e-6 relative.
+#[test]
+fn the_pressure_thrust_adds_its_impulse_by_the_rocket_equation() {
+    use launchopt::problem::ProblemDoc;
+    let fly = |area: Option<f64>| {
+        let mut d =
+            ProblemDoc::load(std::path::Path::new("problems/cochran1980_nontipoff.toml")).unwrap();
+        d.set("environment.density_kgm3", 1e-12).unwrap();
+        d.set_toml("environment.gravity", toml::Value::String("none".into()))
+            .unwrap();
+        d.set("integrator.rtol", 1e-12).unwrap();
+        d.set("integrator.atol", 1e-12).unwrap();
+        // Straight rails: a helical rail would spend part of the thrust on spin (and its
+        // twist, found for 14 Hz from the rocket's own exit speed, would differ between runs).
+        d.set("rail.spin_at_eog_hz", 0.0).unwrap();
+        if let Some(a) = area {
+            d.set("rocket.thrust.nozzle_exit_area_m2", a).unwrap();
+            d.set("rocket.thrust.reference_pressure_pa", 1e5).unwrap();
+        }
+        let p = d.validate().unwrap();
+        let rocket = p.scenario.rocket.clone();
+        let sim = Simulator::new(p.scenario.rigid()).unwrap().nominal();
+        (sim.run(false).unwrap().summary, rocket)
+    };
+    let (plain, rocket) = fly(None);
+    let (with, _) = fly(Some(0.01));
+    assert_eq!(plain.burnout_state_at, "burnout");
+    let (t0, t1) = (plain.detent_release_s, plain.burnout.t_s);
+    // ∫ dt/m by Simpson's rule on 200 000 intervals (m(t) is smooth between thrust breakpoints;
+    // the breakpoints' kinks cost far less than 1e-9 at this resolution).
+    let n = 200_000;
+    let h = (t1 - t0) / n as f64;
+    let inv_m = |t: f64| 1.0 / rocket.mass_state(t).mass;
+    let mut integral = inv_m(t0) + inv_m(t1);
+    for k in 1..n {
+        integral += if k % 2 == 1 { 4.0 } else { 2.0 } * inv_m(t0 + k as f64 * h);
+    }
+    integral *= h / 3.0;
+    let dv = with.burnout.speed_mps - plain.burnout.speed_mps;
+    let pa = 1e-12 * 287.052_87 * 288.15;
+    let want = (1e5 - pa) * 0.01 * integral;
+    eprintln!("pressure thrust: Δv at burnout {dv:.6} m/s, ΔF ∫dt/m = {want:.6} m/s");
+    assert_relative_eq!(dv, want, max_relative = 1e-6);
+}

@@ -14,6 +14,15 @@ pub struct Air {
     pub speed_of_sound_mps: f64,
 }
 
+impl Air {
+    /// Static pressure p = ρ R T (US-1976 eq. 42, dry air; above 86 km, where the molecular
+    /// weight falls, it understates the standard's pressure, which is then below 0.4 Pa).
+    #[inline]
+    pub fn pressure_pa(&self) -> f64 {
+        self.density_kgm3 * R_AIR * self.temperature_k
+    }
+}
+
 /// Ratio of specific heats and specific gas constant of dry air (US-1976).
 const GAMMA: f64 = 1.4;
 const R_AIR: f64 = 287.052_87;

@@ -39,6 +39,19 @@ pub struct Rocket {
     pub aero: Aerodynamics,
     pub imperfection: Imperfection,
     pub jet_damping: bool,
+    /// The thrust follows the ambient pressure (`None`: the table's thrust everywhere).
+    pub pressure_thrust: Option<PressureThrust>,
+}
+
+/// A nozzle's pressure thrust: F = F_table + (p_ref − p_a) A_e while the motor burns, the
+/// table measured at ambient pressure p_ref (101 325 Pa for a sea-level static test, 0 for a
+/// vacuum table) — the pressure term of the rocket thrust equation F = ṁ v_e + (p_e − p_a) A_e
+/// (Sutton & Biblarz, *Rocket Propulsion Elements*, eq. 2-14; Radulescu 2016 §2 gives the
+/// altitude-dependent thrust of the Aerobee sustainer).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PressureThrust {
+    pub exit_area_m2: f64,
+    pub reference_pressure_pa: f64,
 }
 
 /// Mass properties at one instant.
@@ -111,7 +124,23 @@ impl Rocket {
     /// −ℓ_c F_T (0, α_y, α_z) (Cochran 1980 eqs. A-8, D-2; Duncan eqs. 21–23).
     #[inline]
     pub fn thrust_wrench(&self, ms: &MassState) -> Wrench {
-        let f = ms.thrust;
+        self.thrust_wrench_at(ms, None)
+    }
+
+    /// The thrust at ambient pressure `ambient_pa` ([`PressureThrust`]): the table's thrust
+    /// when the rocket has none, or when no pressure is given.
+    pub fn thrust_at(&self, table_thrust_n: f64, ambient_pa: Option<f64>) -> f64 {
+        match (self.pressure_thrust, ambient_pa) {
+            (Some(p), Some(pa)) if table_thrust_n > 0.0 => {
+                (table_thrust_n + (p.reference_pressure_pa - pa) * p.exit_area_m2).max(0.0)
+            }
+            _ => table_thrust_n,
+        }
+    }
+
+    /// [`Rocket::thrust_wrench`] at ambient pressure `ambient_pa` (see [`Rocket::thrust_at`]).
+    pub fn thrust_wrench_at(&self, ms: &MassState, ambient_pa: Option<f64>) -> Wrench {
+        let f = self.thrust_at(ms.thrust, ambient_pa);
         if f == 0.0 {
             return Wrench::default();
         }
@@ -181,6 +210,7 @@ mod tests {
 
     fn rocket(jet: bool) -> Rocket {
         Rocket {
+            pressure_thrust: None,
             mass_kg: Burn {
                 ignition: 100.0,
                 burnout: 60.0,

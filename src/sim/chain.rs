@@ -427,7 +427,12 @@ impl ChainDynamics<'_> {
                 (lb.frame, lb.mass, lb.cm, lb.inertia, None, None)
             } else {
                 let th = if self.thrust_on {
-                    self.rocket.thrust_wrench(&ms)
+                    // On the launcher the rocket is at the pivot's altitude.
+                    let ambient = self
+                        .rocket
+                        .pressure_thrust
+                        .map(|_| self.env.air_at(&Vector3::zeros()).pressure_pa());
+                    self.rocket.thrust_wrench_at(&ms, ambient)
                 } else {
                     Wrench::default()
                 };

@@ -123,7 +123,8 @@ impl FreeFlight<'_> {
         };
         let v_air_body = rb.transpose() * (v - self.env.wind_mps);
         let air = self.env.air_at(&r);
-        let thrust = self.rocket.thrust_wrench(&ms);
+        let ambient = self.rocket.pressure_thrust.map(|_| air.pressure_pa());
+        let thrust = self.rocket.thrust_wrench_at(&ms, ambient);
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let force_body = thrust.force + aero.force;
         let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);

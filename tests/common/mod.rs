@@ -51,6 +51,7 @@ pub fn vacuum_rocket(
         aero: Aerodynamics::none(),
         imperfection,
         jet_damping: false,
+        pressure_thrust: None,
     }
 }
 

@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use crate::model::aero::{Aerodynamics, Tabulated};
 use crate::model::imperfection::Imperfection;
-use crate::model::rocket::{Burn, Rocket};
+use crate::model::rocket::{Burn, PressureThrust, Rocket};
 use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
@@ -53,6 +53,13 @@ pub struct RawThrust {
     /// Multiplies the time base.
     #[serde(default = "one")]
     pub time_scale: f64,
+    /// Nozzle exit area: the thrust then follows the ambient pressure (`PressureThrust`).
+    #[serde(default)]
+    pub nozzle_exit_area_m2: Option<f64>,
+    /// The ambient pressure the table was measured at (sea-level static test by default; 0
+    /// for a vacuum thrust table).
+    #[serde(default)]
+    pub reference_pressure_pa: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -305,11 +312,12 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         };
         Ok((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle))
     })());
+    let pressure_thrust = errs.take(pressure_thrust(&r.thrust));
     let thrust = errs.take(thrust(r.thrust, base_dir));
     let aero =
         errs.take(check("rocket.length_m", r.length_m, positive()).and_then(|l| aero(r.aero, l)));
-    let all = (|| Some((body?, thrust?, aero?)))();
-    let ((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle), thrust, aero) =
+    let all = (|| Some((body?, thrust?, aero?, pressure_thrust?)))();
+    let ((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle), thrust, aero, pressure_thrust) =
         errs.finish(all)?;
     // At most 10⁴ g on the ignition mass (a gun-launched round sees some 10⁴ g; a rocket
     // motor 10² g): beyond, the flight cannot be integrated.
@@ -347,10 +355,30 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         nozzle_exit_from_nose_m: nozzle,
         length_m: length,
         thrust,
+        pressure_thrust,
         aero: Aerodynamics::Tabulated(aero),
         imperfection,
         jet_damping: r.jet_damping,
     })
+}
+
+/// `rocket.thrust.nozzle_exit_area_m2` and `reference_pressure_pa`: the pressure thrust.
+fn pressure_thrust(th: &RawThrust) -> R<Option<PressureThrust>> {
+    match (th.nozzle_exit_area_m2, th.reference_pressure_pa) {
+        (None, None) => Ok(None),
+        (None, Some(_)) => Err(ProblemError::field(
+            "rocket.thrust.reference_pressure_pa",
+            "needs rocket.thrust.nozzle_exit_area_m2 (the pressure thrust is (p_ref − p_a) × exit area)",
+        )),
+        (Some(a), p) => Ok(Some(PressureThrust {
+            exit_area_m2: check("rocket.thrust.nozzle_exit_area_m2", a, open_positive(100.0))?,
+            reference_pressure_pa: check(
+                "rocket.thrust.reference_pressure_pa",
+                p.unwrap_or(101_325.0),
+                closed(0.0, 2e5),
+            )?,
+        })),
+    }
 }
 
 /// `[rocket.thrust]`: a table or a RASP `.eng` file, scaled in force and time.
