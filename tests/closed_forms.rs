@@ -582,3 +582,52 @@ fn the_pressure_thrust_adds_its_impulse_by_the_rocket_equation() {
     eprintln!("pressure thrust: Δv at burnout {dv:.6} m/s, ΔF ∫dt/m = {want:.6} m/s");
     assert_relative_eq!(dv, want, max_relative = 1e-6);
 }
+
+/// A recovery parachute (`[rocket.parachute]`) opened at apogee of a vertical shot: the fall
+/// from rest at height h under drag ½ρV²(C_D S) in a constant atmosphere has the closed form
+/// t = (v_t/g) arcosh(e^{g h / v_t²}), impact speed v_t tanh(g t / v_t), with the terminal
+/// speed v_t = √(2 m g / ρ C_D S) — the descent the Aerobee's 105.8 m² canopy makes
+/// (Radulescu 2016 §3). Agreement 1e-6 relative.
+#[test]
+fn a_parachute_descent_from_apogee_matches_the_closed_form() {
+    use launchopt::problem::ProblemDoc;
+    let mut d =
+        ProblemDoc::load(std::path::Path::new("problems/cochran1980_nontipoff.toml")).unwrap();
+    d.set("launch.elevation_deg", 90.0).unwrap();
+    d.set_toml("end.condition", toml::Value::String("impact".into()))
+        .unwrap();
+    d.set("end.max_time_s", 3000.0).unwrap();
+    d.set("integrator.rtol", 1e-11).unwrap();
+    d.set("integrator.atol", 1e-11).unwrap();
+    d.set("rocket.parachute.drag_area_m2", 20.0).unwrap();
+    let p = d.validate().unwrap();
+    let m = p.scenario.rocket.mass_kg.burnout;
+    let sim = Simulator::new(p.scenario.rigid()).unwrap().nominal();
+    let s = sim.run(false).unwrap().summary;
+    let apogee = s.flight.apogee.expect("an apogee");
+    let open = s.parachute_open_s.expect("the parachute opened");
+    assert!(
+        (open - apogee.t_s).abs() < 1e-3,
+        "{open} against {}",
+        apogee.t_s
+    );
+    let (g, rho) = (9.80665, 1.225);
+    let vt = (2.0 * m * g / (rho * 20.0)).sqrt();
+    let h = apogee.altitude_m;
+    // arcosh(eˣ) = x + ln(1 + √(1 − e^{−2x})), without forming eˣ (x ≈ 2800 here).
+    let x = g * h / (vt * vt);
+    let t_fall = vt / g * (x + (1.0 + (1.0 - (-2.0 * x).exp()).sqrt()).ln());
+    let impact = s.impact.expect("an impact");
+    eprintln!(
+        "parachute from {h:.2} m: fall {:.4} s (closed form {t_fall:.4}), impact {:.4} m/s ({:.4})",
+        impact.t_s - open,
+        impact.speed_mps,
+        vt * (g * t_fall / vt).tanh()
+    );
+    assert_relative_eq!(impact.t_s - open, t_fall, max_relative = 1e-6);
+    assert_relative_eq!(
+        impact.speed_mps,
+        vt * (g * t_fall / vt).tanh(),
+        max_relative = 1e-6
+    );
+}

@@ -218,6 +218,9 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
         "  range along the azimuth {:.2} m   distance from the launch point {:.2} m (horizontal)",
         s.range_along_azimuth_m, s.distance_from_launch_m
     );
+    if let Some(t) = s.parachute_open_s {
+        println!("  parachute open        t = {t:.4} s");
+    }
     if let Some(g) = s.ground_range_m {
         println!("  ground range          {g:.2} m (great circle on the spherical earth)");
     }

@@ -41,6 +41,18 @@ pub struct Rocket {
     pub jet_damping: bool,
     /// The thrust follows the ambient pressure (`None`: the table's thrust everywhere).
     pub pressure_thrust: Option<PressureThrust>,
+    /// A recovery parachute opened after apogee (`None`: the rocket falls as it flies).
+    pub parachute: Option<Parachute>,
+}
+
+/// A recovery parachute: opened `delay_s` after apogee, it carries the rocket down with drag
+/// ½ ρ V² (C_D S) against the air-relative velocity (Radulescu 2016 §3: the Aerobee's
+/// 105.8 m² "characteristic area drag"). Under the canopy the rocket is a point mass: its own
+/// aerodynamics and attitude are no longer modelled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parachute {
+    pub drag_area_m2: f64,
+    pub delay_s: f64,
 }
 
 /// A nozzle's pressure thrust: F = F_table + (p_ref − p_a) A_e while the motor burns, the
@@ -211,6 +223,7 @@ mod tests {
     fn rocket(jet: bool) -> Rocket {
         Rocket {
             pressure_thrust: None,
+            parachute: None,
             mass_kg: Burn {
                 ignition: 100.0,
                 burnout: 60.0,

@@ -42,6 +42,8 @@ pub(crate) struct FlightEnd {
     pub burnout: PointSummary,
     pub burnout_state_at: &'static str,
     pub end: PointSummary,
+    /// When the parachute opened (after apogee and its delay), if it did before the end.
+    pub parachute_open_s: Option<f64>,
     pub steps: usize,
     pub evals: usize,
 }
@@ -155,9 +157,85 @@ impl FlightPlan<'_> {
                 burnout_state = Some((t, y));
             }
         }
+        // A recovery parachute: coast to apogee (the climb rate falls through zero) and on for
+        // its delay, then descend under the canopy.
+        let mut parachute_open_s = None;
+        if let (false, Some(chute)) = (ended, self.rocket.parachute) {
+            let g_apogee = move |_t: f64, y: &FlightState| {
+                env.climb_rate(
+                    &Vector3::new(y[0], y[1], y[2]),
+                    &Vector3::new(y[3], y[4], y[5]),
+                )
+            };
+            let mut to_apogee: Vec<Event<'_, 14>> = events
+                .iter()
+                .map(|e| Event {
+                    g: e.g,
+                    direction: e.direction,
+                    terminal: true,
+                })
+                .collect();
+            to_apogee.push(Event {
+                g: &g_apogee,
+                direction: Direction::Falling,
+                terminal: true,
+            });
+            let out = segmented(
+                &ff,
+                settings,
+                t,
+                y,
+                end_time,
+                knots,
+                &to_apogee,
+                &mut observer,
+            )
+            .map_err(fail("free flight"))?;
+            steps += out.steps;
+            evals += out.rhs_evals;
+            y = out.y;
+            t = out.t;
+            match out.event {
+                Some(i) if i == to_apogee.len() - 1 => {
+                    let open = (t + chute.delay_s).min(end_time);
+                    if open > t {
+                        let out =
+                            segmented(&ff, settings, t, y, open, knots, events, &mut observer)
+                                .map_err(fail("free flight"))?;
+                        steps += out.steps;
+                        evals += out.rhs_evals;
+                        y = out.y;
+                        t = out.t;
+                        ended = out.event.is_some();
+                    }
+                    if !ended && t < end_time {
+                        parachute_open_s = Some(t);
+                    }
+                }
+                Some(_) => ended = true,
+                None => {}
+            }
+        }
         if !ended {
-            let out = segmented(&ff, settings, t, y, end_time, knots, events, &mut observer)
-                .map_err(fail("free flight"))?;
+            let canopy = FreeFlight::new(self.rocket, self.env).under_parachute(
+                parachute_open_s.and(self.rocket.parachute.map(|c| c.drag_area_m2)),
+            );
+            let phase = if parachute_open_s.is_some() {
+                "parachute descent"
+            } else {
+                "free flight"
+            };
+            let out = segmented(
+                &canopy,
+                settings,
+                t,
+                y,
+                end_time,
+                knots,
+                events,
+                &mut observer,
+            )
+            .map_err(fail(phase))?;
             steps += out.steps;
             evals += out.rhs_evals;
             y = out.y;
@@ -181,6 +259,7 @@ impl FlightPlan<'_> {
             burnout,
             burnout_state_at,
             end,
+            parachute_open_s,
             steps,
             evals,
         })

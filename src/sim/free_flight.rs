@@ -30,6 +30,8 @@ pub type FlightState = SVector<f64, N_FLIGHT>;
 pub struct FreeFlight<'a> {
     pub rocket: &'a Rocket,
     pub env: &'a Environment,
+    /// Under an open parachute: its drag area C_D S, m² (the rocket a point mass).
+    pub parachute_drag_area_m2: Option<f64>,
     /// After the thrust table's last breakpoint the mass properties no longer change: the
     /// time and the state, computed once (`Rocket::mass_state` gives the same values there).
     coast: (f64, MassState),
@@ -44,8 +46,19 @@ impl<'a> FreeFlight<'a> {
         FreeFlight {
             rocket,
             env,
+            parachute_drag_area_m2: None,
             coast: (t_end, coast),
             coast_inverse: coast.inertia.try_inverse(),
+        }
+    }
+}
+
+impl FreeFlight<'_> {
+    /// The same flight, under an open parachute of drag area `drag_area_m2` when given.
+    pub fn under_parachute(self, drag_area_m2: Option<f64>) -> Self {
+        FreeFlight {
+            parachute_drag_area_m2: drag_area_m2,
+            ..self
         }
     }
 }
@@ -107,8 +120,34 @@ pub fn view(y: &FlightState) -> FlightView {
 }
 
 impl FreeFlight<'_> {
+    /// Under the parachute: m v̇ = m g − ½ ρ |v − w| (C_D S) (v − w) (Radulescu 2016 §3, the
+    /// descent on the 105.8 m² canopy), the attitude held (not modelled).
+    fn under_canopy(&self, t: f64, y: &FlightState, drag_area_m2: f64) -> FlightState {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let mass = if t > self.coast.0 {
+            self.coast.1.mass
+        } else {
+            self.rocket.mass_state(t).mass
+        };
+        let v_air = v - self.env.wind_mps;
+        let air = self.env.air_at(&r);
+        let mut accel = self.env.gravity_at(&r)
+            - v_air * (0.5 * air.density_kgm3 * v_air.norm() * drag_area_m2 / mass);
+        if let Some(a) = self.env.frame_acceleration(&r, &v) {
+            accel += a;
+        }
+        let mut d = FlightState::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&v);
+        d.fixed_rows_mut::<3>(3).copy_from(&accel);
+        d
+    }
+
     #[inline]
     pub fn derivative(&self, t: f64, y: &FlightState) -> FlightState {
+        if let Some(cds) = self.parachute_drag_area_m2 {
+            return self.under_canopy(t, y, cds);
+        }
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let rn = n_rotation(y);

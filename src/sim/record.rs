@@ -87,6 +87,9 @@ pub struct Summary {
     /// the launch point to the foot of the end point, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground_range_m: Option<f64>,
+    /// When the recovery parachute opened (`rocket.parachute`), if it did before the end, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parachute_open_s: Option<f64>,
     /// At impact (end.condition = "impact"): its time, speed and angle below the horizontal.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub impact: Option<ImpactSummary>,

@@ -360,6 +360,7 @@ impl<'a> RippleRun<'a> {
             range_along_azimuth_m: caz * flight.end.x_m + saz * flight.end.y_m,
             distance_from_launch_m: flight.end.x_m.hypot(flight.end.y_m),
             ground_range_m: s.env.ground_range(&end_r),
+            parachute_open_s: flight.parachute_open_s,
             impact: (s.end == EndCondition::Impact).then_some(ImpactSummary {
                 t_s: flight.end.t_s,
                 speed_mps: flight.end.speed_mps,

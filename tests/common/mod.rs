@@ -52,6 +52,7 @@ pub fn vacuum_rocket(
         imperfection,
         jet_damping: false,
         pressure_thrust: None,
+        parachute: None,
     }
 }
 

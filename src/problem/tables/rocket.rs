@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use crate::model::aero::{Aerodynamics, Tabulated};
 use crate::model::imperfection::Imperfection;
-use crate::model::rocket::{Burn, PressureThrust, Rocket};
+use crate::model::rocket::{Burn, Parachute, PressureThrust, Rocket};
 use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
@@ -35,6 +35,9 @@ pub struct RawRocket {
     pub jet_damping: bool,
     pub thrust: RawThrust,
     pub aero: RawAero,
+    /// `[rocket.parachute]`: a recovery parachute opened after apogee.
+    #[serde(default)]
+    pub parachute: Option<RawParachute>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -60,6 +63,17 @@ pub struct RawThrust {
     /// for a vacuum thrust table).
     #[serde(default)]
     pub reference_pressure_pa: Option<f64>,
+}
+
+/// `[rocket.parachute]`.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawParachute {
+    /// C_D S, m².
+    pub drag_area_m2: f64,
+    /// Opening delay after apogee, s.
+    #[serde(default)]
+    pub delay_s: f64,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -313,12 +327,32 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         Ok((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle))
     })());
     let pressure_thrust = errs.take(pressure_thrust(&r.thrust));
+    let parachute = errs.take(
+        r.parachute
+            .as_ref()
+            .map(|c| -> R<Parachute> {
+                Ok(Parachute {
+                    drag_area_m2: check(
+                        "rocket.parachute.drag_area_m2",
+                        c.drag_area_m2,
+                        open_positive(1e4),
+                    )?,
+                    delay_s: check("rocket.parachute.delay_s", c.delay_s, closed(0.0, 1e4))?,
+                })
+            })
+            .transpose(),
+    );
     let thrust = errs.take(thrust(r.thrust, base_dir));
     let aero =
         errs.take(check("rocket.length_m", r.length_m, positive()).and_then(|l| aero(r.aero, l)));
-    let all = (|| Some((body?, thrust?, aero?, pressure_thrust?)))();
-    let ((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle), thrust, aero, pressure_thrust) =
-        errs.finish(all)?;
+    let all = (|| Some((body?, thrust?, aero?, pressure_thrust?, parachute?)))();
+    let (
+        (m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle),
+        thrust,
+        aero,
+        pressure_thrust,
+        parachute,
+    ) = errs.finish(all)?;
     // At most 10⁴ g on the ignition mass (a gun-launched round sees some 10⁴ g; a rocket
     // motor 10² g): beyond, the flight cannot be integrated.
     let max_thrust = 1e4 * STANDARD_GRAVITY * m0;
@@ -356,6 +390,7 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         length_m: length,
         thrust,
         pressure_thrust,
+        parachute,
         aero: Aerodynamics::Tabulated(aero),
         imperfection,
         jet_damping: r.jet_damping,
