@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use super::free_flight::{self, FlightState, FreeFlight};
 use super::record::{point_summary, EogState, PointSummary, Recorder};
 use super::SimError;
-use crate::model::environment::Environment;
+use crate::model::environment::{Environment, Ground};
 use crate::model::rocket::Rocket;
 use crate::model::scenario::EndCondition;
 use crate::numerics::{segmented, Direction, Event, IntegratorSettings};
@@ -124,8 +124,16 @@ impl FlightPlan<'_> {
         // Downrange distance: along the launch azimuth.
         let g_range = move |_t: f64, y: &FlightState| caz * y[0] + saz * y[1] - x_target;
         // Impact: the altitude above the ground (plane or sphere) falls through zero.
-        let g_impact =
-            move |_t: f64, y: &FlightState| -env.altitude(&Vector3::new(y[0], y[1], y[2]));
+        // Over the plane, z − pivot height directly (the event is evaluated at every step).
+        let plane = matches!(env.ground, Ground::Plane);
+        let ground = env.pivot_height_m;
+        let g_impact = move |_t: f64, y: &FlightState| {
+            if plane {
+                y[2] - ground
+            } else {
+                -env.altitude(&Vector3::new(y[0], y[1], y[2]))
+            }
+        };
         let events_range = [Event {
             g: &g_range,
             direction: Direction::Rising,
