@@ -2,7 +2,6 @@
 //! the ratio to the rigid reference and the Pareto fronts (docs/design.md §1.7).
 
 use std::path::Path;
-use std::sync::atomic::Ordering;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -114,7 +113,8 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     for c in cautions {
         eprintln!("warning: {}", super::text::terminal_safe(&c));
     }
-    if t.interrupted || stop.load(Ordering::Relaxed) {
+    // A stop after the last design leaves a complete trade (marked so in trade.json).
+    if t.interrupted {
         let done = t
             .points
             .iter()

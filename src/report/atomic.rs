@@ -184,6 +184,28 @@ pub fn write_set(files: &[(PathBuf, Vec<u8>)]) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// Create `dir` and its missing ancestors; returns the directories created, outermost first,
+/// for [`remove_created`] to take away if the write that needed them fails.
+pub fn create_dirs(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut missing = Vec::new();
+    let mut d = Some(dir);
+    while let Some(p) = d.filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+        missing.push(p.to_path_buf());
+        d = p.parent();
+    }
+    missing.reverse();
+    std::fs::create_dir_all(dir)?;
+    Ok(missing)
+}
+
+/// Remove the directories [`create_dirs`] made, innermost first, when they are still empty (a
+/// failed output set leaves no empty directory behind).
+pub fn remove_created(created: &[PathBuf]) {
+    for d in created.iter().rev() {
+        let _ = std::fs::remove_dir(d);
+    }
+}
+
 /// Move the file at `path` to a temporary name in its directory (removed when dropped).
 fn move_aside(path: &Path) -> std::io::Result<tempfile::TempPath> {
     let dir = match path.parent() {

@@ -775,8 +775,11 @@ pub fn files(
 /// Write the output set into `dir` (created if needed): every file staged before any is
 /// renamed into place. Returns the paths written.
 pub fn write_dir(dir: &Path, files: Vec<(String, Vec<u8>)>) -> Result<Vec<PathBuf>, ReportError> {
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::io(dir, e))?;
+    let created = super::atomic::create_dirs(dir).map_err(|e| ReportError::io(dir, e))?;
     let set: Vec<(PathBuf, Vec<u8>)> = files.into_iter().map(|(n, b)| (dir.join(n), b)).collect();
-    super::atomic::write_set(&set)?;
+    if let Err(e) = super::atomic::write_set(&set) {
+        super::atomic::remove_created(&created);
+        return Err(e);
+    }
     Ok(set.into_iter().map(|(p, _)| p).collect())
 }

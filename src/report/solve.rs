@@ -339,10 +339,10 @@ pub fn write_all(
     // Everything is computed before anything is written: a failure above leaves the directory
     // as it was. Figures of an earlier run that this run does not produce are removed so the
     // directory never mixes two runs.
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::io(dir, e))?;
+    let mut created = atomic::create_dirs(dir).map_err(|e| ReportError::io(dir, e))?;
     let sub = dir.join("montecarlo");
     if report.montecarlo.is_some() {
-        std::fs::create_dir_all(&sub).map_err(|e| ReportError::io(&sub, e))?;
+        created.extend(atomic::create_dirs(&sub).map_err(|e| ReportError::io(&sub, e))?);
     } else if sub.join("montecarlo.json").is_file() {
         // An earlier Monte Carlo solve's output set: this run has none, so the directory
         // must not mix the two.
@@ -368,7 +368,10 @@ pub fn write_all(
         .iter()
         .map(|(name, text)| (dir.join(name), text.clone().into_bytes()))
         .collect();
-    atomic::write_set(&set)?;
+    if let Err(e) = atomic::write_set(&set) {
+        atomic::remove_created(&created);
+        return Err(e);
+    }
     written.extend(files.iter().map(|(name, _)| name.clone()));
     Ok(written)
 }
