@@ -216,7 +216,9 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         let records = mc.run(range, &stop, &|| bar.inc(1));
         bar.finish_and_clear();
         let shard = ShardFile::new(identity, k, shards, records);
-        let json = serde_json::to_vec(&shard)
+        let mut warnings = shard.identity.warnings.clone();
+        warnings.extend(run_warnings());
+        let json = crate::report::json_compact_with_warnings(&shard, &warnings)
             .map_err(|e| Failure::runtime(format!("cannot serialise the shard: {e}")))?;
         crate::report::atomic::write(&path, &json)
             .map_err(|e| Failure::runtime(format!("cannot write {}: {e}", path.display())))?;

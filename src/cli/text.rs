@@ -17,11 +17,14 @@ pub fn terminal_safe(s: &str) -> String {
         out.push_str(&short_token(token));
         token.clear();
     };
-    for c in s.chars() {
-        if c == '\n' {
+    let chars: Vec<char> = s.chars().collect();
+    for (i, &c) in chars.iter().enumerate() {
+        // A line break stays only where a multi-error message continues ("\n  "): one inside
+        // a quoted value could forge a line of its own.
+        if c == '\n' && chars.get(i + 1) == Some(&' ') && chars.get(i + 2) == Some(&' ') {
             flush(&mut token, &mut out);
             out.push('\n');
-        } else if c.is_whitespace() && !is_hidden(c) {
+        } else if c == ' ' || c == '\t' {
             flush(&mut token, &mut out);
             out.push(c);
         } else if c.is_control() || is_hidden(c) {
@@ -40,29 +43,51 @@ fn is_hidden(c: char) -> bool {
         '\u{200b}'..='\u{200f}' | '\u{2028}'..='\u{202e}' | '\u{2060}'..='\u{2069}' | '\u{feff}')
 }
 
-/// One whitespace-free token: a long decimal number in short form, an overlong token cut.
+/// One whitespace-free token: every decimal number in it written with more than 17 digits in
+/// short form, then the token cut if still overlong.
 fn short_token(t: &str) -> String {
-    // Punctuation around a number (`0.000…1,` or `(1e308)`) is kept around its short form.
-    let start = t
-        .find(|c: char| c.is_ascii_digit() || c == '-' || c == '.')
-        .unwrap_or(t.len());
-    let end = t
-        .rfind(|c: char| c.is_ascii_digit())
-        .map_or(start, |i| i + 1)
-        .max(start);
-    let (pre, num, post) = (&t[..start], &t[start..end], &t[end..]);
-    let digits = num.chars().filter(char::is_ascii_digit).count();
-    if digits > 17 {
-        if let Ok(x) = num.parse::<f64>() {
-            return format!("{pre}{x:e}{post}");
+    let chars: Vec<char> = t.chars().collect();
+    let mut out = String::with_capacity(t.len());
+    let mut i = 0;
+    while i < chars.len() {
+        // A number: [-]digits[.digits][e[±]digits], starting at a digit (or '-' before one).
+        let starts = chars[i].is_ascii_digit()
+            || (chars[i] == '-' && chars.get(i + 1).is_some_and(char::is_ascii_digit));
+        if !starts {
+            out.push(chars[i]);
+            i += 1;
+            continue;
         }
+        let mut j = i + 1;
+        while j < chars.len() && (chars[j].is_ascii_digit() || chars[j] == '.') {
+            j += 1;
+        }
+        if j < chars.len() && (chars[j] == 'e' || chars[j] == 'E') {
+            let mut k = j + 1;
+            if k < chars.len() && (chars[k] == '+' || chars[k] == '-') {
+                k += 1;
+            }
+            if k < chars.len() && chars[k].is_ascii_digit() {
+                while k < chars.len() && chars[k].is_ascii_digit() {
+                    k += 1;
+                }
+                j = k;
+            }
+        }
+        let num: String = chars[i..j].iter().collect();
+        let digits = num.chars().filter(char::is_ascii_digit).count();
+        match num.parse::<f64>() {
+            Ok(x) if digits > 17 => out.push_str(&format!("{x:e}")),
+            _ => out.push_str(&num),
+        }
+        i = j;
     }
-    let n = t.chars().count();
+    let n = out.chars().count();
     if n > 200 {
-        let head: String = t.chars().take(60).collect();
+        let head: String = out.chars().take(60).collect();
         return format!("{head}… ({n} characters)");
     }
-    t.to_string()
+    out
 }
 
 #[cfg(test)]
@@ -74,6 +99,10 @@ mod tests {
         assert_eq!(terminal_safe("a\u{1b}[31mb"), "a\\u{1b}[31mb");
         assert_eq!(terminal_safe("x\u{202e}y"), "x\\u{202e}y");
         assert_eq!(terminal_safe("two\n  lines"), "two\n  lines");
+        assert_eq!(
+            terminal_safe("a\r\nerror: forged"),
+            "a\\u{d}\\u{a}error: forged"
+        );
         let tiny = format!("0.{}1", "0".repeat(307));
         assert_eq!(
             terminal_safe(&format!("got `{tiny}`, expected u64")),

@@ -92,9 +92,12 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     bar.finish_and_clear();
     let cautions = cautions(&t);
     // A grid with no design flown is a failure, and writes nothing.
+    // The grid is the user's: a grid of which no design can fly is an input error.
     if !t.interrupted && t.points.iter().all(|p| p.failure.is_some()) {
-        return Err(Failure::runtime(format!(
-            "no design of the grid could be evaluated (first: {})",
+        return Err(Failure::input(format!(
+            "--x {} / --y {}: no design of the grid could be evaluated (first: {})",
+            t.x.key,
+            t.y.key,
             t.points
                 .first()
                 .and_then(|p| p.failure.clone())

@@ -89,6 +89,17 @@ pub fn json_with_warnings<T: serde::Serialize>(
     })?)
 }
 
+/// `value` as compact JSON with `"warnings": [...]` among its keys (large files: shards).
+pub fn json_compact_with_warnings<T: serde::Serialize>(
+    value: &T,
+    warnings: &[String],
+) -> Result<Vec<u8>, ReportError> {
+    Ok(serde_json::to_vec(&Warned {
+        inner: value,
+        warnings,
+    })?)
+}
+
 /// A CSV writer's bytes as text.
 pub(crate) fn csv_text(w: csv::Writer<Vec<u8>>) -> Result<String, ReportError> {
     let bytes = w
