@@ -846,7 +846,7 @@ fn cases() -> Vec<Case> {
         args_case(
             "--set a string key",
             &["--set", "launcher.kind=1"],
-            &["launcher.kind", "is a string, not a number"],
+            &["launcher.kind", "allowed: \"pivot\", \"vehicle\""],
         ),
         args_case(
             "--set an array key",

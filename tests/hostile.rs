@@ -555,3 +555,23 @@ fn endless_inputs_are_refused_and_failed_runs_write_nothing() {
     assert_ne!(code, 0, "{err}");
     assert!(!out.exists(), "a failed trade wrote {}", out.display());
 }
+
+/// A value of the wrong type for a key that takes one of several names lists the names.
+#[test]
+fn a_wrong_type_for_a_named_choice_lists_the_names() {
+    for (set, names) in [
+        (
+            "environment.gravity=3",
+            "\"flat\", \"inverse_square\", \"none\"",
+        ),
+        ("launcher.frequency_basis=true", "\"unloaded\", \"loaded\""),
+    ] {
+        let (code, _, err) = run(&["simulate", PROBLEM, "--set", set]);
+        assert_eq!(code, 2, "{set}: {err}");
+        assert!(
+            err.starts_with(&format!("error: {}", set.split('=').next().unwrap())),
+            "{err}"
+        );
+        assert!(err.contains(&format!("allowed: {names}")), "{set}: {err}");
+    }
+}

@@ -268,6 +268,13 @@ impl ProblemDoc {
     /// [`ProblemDoc::set_value`]. The schema decides on validation.
     pub fn set_toml(&mut self, key: &str, value: toml::Value) -> Result<(), ProblemError> {
         let over_array = matches!(self.get_value(key), Some(toml::Value::Array(_)));
+        // A number over a name (an enum key): set as given, for the schema to say which names
+        // the key takes.
+        if matches!(self.get_value(key), Some(toml::Value::String(_)))
+            && matches!(value, toml::Value::Float(_) | toml::Value::Integer(_))
+        {
+            return self.set_value(key, value);
+        }
         match value {
             // One number in place of a table (a coefficient constant over Mach): the schema
             // decides whether the key takes either form.

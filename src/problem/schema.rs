@@ -189,8 +189,56 @@ fn section<T: DeserializeOwned>(
     source: &str,
 ) -> Result<Option<T>, ProblemError> {
     doc.get(key)
-        .map(|v| read::<T>(v.clone(), source, key))
+        .map(|v| read::<T>(v.clone(), source, key).map_err(|e| with_variants::<T>(e, v, key)))
         .transpose()
+}
+
+/// A value of the wrong type where the schema wants one of several names (an enum) says
+/// which names: the table is read again with a name no enum has at that field, and serde's
+/// "unknown variant" answer lists them.
+fn with_variants<T: DeserializeOwned>(
+    e: ProblemError,
+    value: &toml::Value,
+    key: &str,
+) -> ProblemError {
+    if !e.message().contains("invalid type") {
+        return e;
+    }
+    let field = e.field_name().to_string();
+    let Some(rel) = field.strip_prefix(&format!("{key}.")) else {
+        return e;
+    };
+    if rel.contains('[') {
+        return e;
+    }
+    let mut probe = value.clone();
+    let mut t = &mut probe;
+    let parts: Vec<&str> = rel.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        match t.get_mut(*p) {
+            Some(next) => t = next,
+            None => return e,
+        }
+    }
+    let Some(table) = t.as_table_mut() else {
+        return e;
+    };
+    table.insert(
+        parts[parts.len() - 1].to_string(),
+        toml::Value::String("\u{1}".into()),
+    );
+    match serde_path_to_error::deserialize::<_, T>(probe) {
+        Err(p) if p.path().to_string() == rel => {
+            let m = unknown_variant(p.inner().message());
+            match m.split_once("(allowed: ") {
+                Some((_, allowed)) => {
+                    e.with_note(&format!("allowed: {}", allowed.trim_end_matches(')')))
+                }
+                None => e,
+            }
+        }
+        _ => e,
+    }
 }
 
 /// A table the file must give.
@@ -249,8 +297,12 @@ pub fn deserialize(doc: &toml::Table, source: &str) -> Result<RawProblem, Proble
                 }
                 let mut t = toml::Table::new();
                 t.insert("kind".to_string(), k);
-                errs.take(read::<Kind>(toml::Value::Table(t), source, "launcher"))
-                    .map(|k| k.kind)
+                let t = toml::Value::Table(t);
+                errs.take(
+                    read::<Kind>(t.clone(), source, "launcher")
+                        .map_err(|e| with_variants::<Kind>(e, &t, "launcher")),
+                )
+                .map(|k| k.kind)
             }
             None => Some(LauncherKind::Pivot),
         },
@@ -263,10 +315,16 @@ pub fn deserialize(doc: &toml::Table, source: &str) -> Result<RawProblem, Proble
             format!("{source}: missing field `launcher` (the [launcher] table is required)"),
         ))),
         (Some(LauncherKind::Pivot), Some(v)) => errs
-            .take(read::<RawPivot>(v, source, "launcher"))
+            .take(
+                read::<RawPivot>(v.clone(), source, "launcher")
+                    .map_err(|e| with_variants::<RawPivot>(e, &v, "launcher")),
+            )
             .map(RawLauncher::Pivot),
         (Some(LauncherKind::Vehicle), Some(v)) => errs
-            .take(read::<RawVehicle>(v, source, "launcher"))
+            .take(
+                read::<RawVehicle>(v.clone(), source, "launcher")
+                    .map_err(|e| with_variants::<RawVehicle>(e, &v, "launcher")),
+            )
             .map(RawLauncher::Vehicle),
     };
     let name = errs.take(section::<String>(doc, "name", source));
