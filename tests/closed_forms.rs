@@ -455,6 +455,13 @@ fn a_ballistic_arc_on_the_spherical_earth_is_a_kepler_ellipse() {
         );
         assert_relative_eq!(got_apogee, apogee, max_relative = 1e-6);
         assert_relative_eq!(got_range, range, max_relative = 1e-6);
+        // The impact angle below the local horizontal: cos γ = h / (R V), V² = 2(ε + μ/R).
+        let v_impact = (2.0 * (energy + mu / EARTH_RADIUS_M)).sqrt();
+        let gamma = (h.norm() / (EARTH_RADIUS_M * v_impact))
+            .clamp(-1.0, 1.0)
+            .acos();
+        let got_angle = s.impact.expect("an impact end").angle_rad;
+        assert_abs_diff_eq!(got_angle, gamma, epsilon = 1e-6);
         // The sphere matters: the flat-earth reading of the same flight differs.
         assert!((s.range_along_azimuth_m - got_range).abs() > 1e-5 * got_range);
     }
@@ -630,4 +637,76 @@ fn a_parachute_descent_from_apogee_matches_the_closed_form() {
         vt * (g * t_fall / vt).tanh(),
         max_relative = 1e-6
     );
+}
+
+/// The rotating frame's apparent accelerations against their closed forms: at rest on the
+/// equator the centrifugal term lifts by Ω²R = 0.0339 m/s² (up is −z) and only with the
+/// inverse-square gravity (a flat g already holds it); at 40° N a body moving north at
+/// 100 m/s is pushed east by 2 Ω sin φ · 100 (the Coriolis term of a north-east-down frame).
+#[test]
+fn rotating_frame_accelerations_have_the_textbook_signs() {
+    use launchopt::model::environment::{earth_rotation_ned, EARTH_ROTATION_RADPS};
+    use launchopt::model::gravity::{EARTH_RADIUS_M, G0};
+    let mut env = common::vacuum();
+    env.gravity = Gravity::InverseSquare { g_surface: G0 };
+    env.earth_rotation_radps = Some(earth_rotation_ned(0.0));
+    let a = env
+        .frame_acceleration(&Vector3::zeros(), &Vector3::zeros())
+        .unwrap();
+    let lift = EARTH_ROTATION_RADPS * EARTH_ROTATION_RADPS * EARTH_RADIUS_M;
+    assert_abs_diff_eq!(a, Vector3::new(0.0, 0.0, -lift), epsilon = 1e-12);
+    assert!((lift - 0.0339).abs() < 1e-4);
+    env.gravity = Gravity::Flat { g: G0 };
+    let a = env
+        .frame_acceleration(&Vector3::zeros(), &Vector3::zeros())
+        .unwrap();
+    assert_eq!(a, Vector3::zeros());
+    let lat = 40f64.to_radians();
+    env.earth_rotation_radps = Some(earth_rotation_ned(lat));
+    let a = env
+        .frame_acceleration(&Vector3::zeros(), &Vector3::new(100.0, 0.0, 0.0))
+        .unwrap();
+    assert_abs_diff_eq!(
+        a,
+        Vector3::new(0.0, 2.0 * EARTH_ROTATION_RADPS * lat.sin() * 100.0, 0.0),
+        epsilon = 1e-12
+    );
+}
+
+/// On a rotating earth the attitude is relative to the turning frame E: a torque-free rocket
+/// with no inertial rotation keeps its inertial attitude, so seen from E its axis turns at −Ω.
+/// At the north pole Ω points up and the earth turns anticlockwise seen from above, so the
+/// axis turns clockwise — from north towards east, as a Foucault pendulum's plane does: 600 s
+/// there take an axis set horizontal along x (north) to azimuth +Ω τ = +0.04375 rad (a flipped
+/// sign in the attitude kinematics would give −).
+#[test]
+fn the_attitude_turns_against_the_earth_when_the_rocket_does_not_turn() {
+    use launchopt::model::environment::{earth_rotation_ned, EARTH_ROTATION_RADPS};
+    // A coasting rocket (its 1 ms motor long burnt out at t = 1 s).
+    let rocket = common::vacuum_rocket(10.0, 0.1, 5.0, 1.0, 1e-3, 0.0, Imperfection::default());
+    let mut env = common::vacuum();
+    env.earth_rotation_radps = Some(earth_rotation_ned(90f64.to_radians()));
+    let ff = FreeFlight::new(&rocket, &env);
+    let y0 = free_flight::pack(
+        &Vector3::zeros(),
+        &Vector3::zeros(),
+        &Matrix3::identity(),
+        &Vector3::zeros(),
+    );
+    let tau = 600.0;
+    let out = integrate(
+        &ff,
+        Method::DormandPrince,
+        &tight(),
+        1.0,
+        y0,
+        1.0 + tau,
+        &[],
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let axis = free_flight::view(&out.y).rot * Vector3::x();
+    let azimuth = axis.y.atan2(axis.x);
+    assert_abs_diff_eq!(azimuth, EARTH_ROTATION_RADPS * tau, epsilon = 1e-9);
+    assert_abs_diff_eq!(axis.z, 0.0, epsilon = 1e-12);
 }

@@ -242,9 +242,13 @@ mod tests {
             let a = us1976(z * 1000.0 + 1e-6);
             assert!((a.temperature_k - t).abs() < 0.05, "z={z} km: {a:?}");
         }
-        for (z, rho) in UPPER_DENSITY {
-            assert!((upper_density(z) / rho - 1.0).abs() < 1e-12, "z={z}");
-        }
+        // The table's 86–90 km entries against the hydrostatic law of the isothermal layer
+        // (186.8673 K): ρ₉₀/ρ₈₆ = exp(−Δz g/(R T)), g at 88 km from the standard's inverse
+        // square (r₀ = 6356.766 km): 0.49093 against the table's 3.416/6.958 = 0.49095 (the
+        // molecular weight is still M₀ there; four printed figures are 1.5e-4).
+        let g88 = G0 * (R_EARTH_US76 / (R_EARTH_US76 + 88_000.0)).powi(2);
+        let hydro = (-4000.0 * g88 / (R_AIR * 186.8673)).exp();
+        assert!((upper_density(90.0) / upper_density(86.0) / hydro - 1.0).abs() < 1e-3);
         // Monotone and continuous across 86 km.
         let below = us1976(Z_86_M);
         let above = us1976(Z_86_M + 1e-3);

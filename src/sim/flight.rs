@@ -55,7 +55,13 @@ fn fail(phase: &'static str) -> impl Fn(crate::numerics::NumericsError) -> SimEr
 impl FlightPlan<'_> {
     pub(crate) fn fly(&self, eog: &EogState, rec: &mut Recorder) -> Result<FlightEnd, SimError> {
         let ff = FreeFlight::new(self.rocket, self.env);
-        let omega_body = eog.rot.transpose() * eog.omega;
+        // The contact phases give the rate relative to E; free flight carries the inertial one
+        // (ω + Ω_E on a rotating earth, `free_flight` module docs).
+        let omega = match self.env.earth_rotation_radps {
+            Some(w) => eog.omega + w,
+            None => eog.omega,
+        };
+        let omega_body = eog.rot.transpose() * omega;
         let y0 = free_flight::pack(&eog.cm, &eog.velocity, &eog.rot, &omega_body);
         let knots = self.rocket.thrust.breakpoints();
         let settings = self.integrator;
