@@ -226,12 +226,27 @@ impl Rocket {
         let mut r = self.clone();
         r.imperfection = self.imperfection.plus(&v.imperfection()).rolled(v.roll_rad);
         if v.impulse_scale != 1.0 || v.burn_time_scale != 1.0 {
-            r.thrust = self.thrust.scaled(v.impulse_scale, v.burn_time_scale)?;
+            match &self.staging {
+                // Every stage's motor varies as one (the lot's propellant).
+                Some(s) => {
+                    let scaled = s.scaled(v.impulse_scale, v.burn_time_scale)?;
+                    r.thrust = scaled.combined_curve()?;
+                    r.staging = Some(Box::new(scaled));
+                }
+                None => r.thrust = self.thrust.scaled(v.impulse_scale, v.burn_time_scale)?,
+            }
         }
         if v.drag_scale != 1.0 || v.normal_force_scale != 1.0 {
             r.aero = self
                 .aero
                 .with_tolerances(v.drag_scale, v.normal_force_scale);
+            if let Some(s) = r.staging.as_mut() {
+                for st in s.stages.iter_mut() {
+                    if let Some(a) = st.aero.as_mut() {
+                        *a = a.with_tolerances(v.drag_scale, v.normal_force_scale);
+                    }
+                }
+            }
         }
         Ok(r)
     }

@@ -118,4 +118,16 @@ impl Environment {
     pub fn air_at(&self, r: &Vector3<f64>) -> Air {
         self.atmosphere.at(self.altitude(r))
     }
+
+    /// The air at `r` and the ambient conditions a thrust may depend on there.
+    #[inline]
+    pub fn air_and_ambient_at(&self, r: &Vector3<f64>) -> (Air, crate::model::stage::Ambient) {
+        let h = self.altitude(r);
+        let air = self.atmosphere.at(h);
+        let ambient = crate::model::stage::Ambient {
+            pressure_pa: air.pressure_pa(),
+            altitude_m: h,
+        };
+        (air, ambient)
+    }
 }

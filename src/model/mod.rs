@@ -15,6 +15,7 @@ pub mod rail;
 pub mod rocket;
 pub mod rounds;
 pub mod scenario;
+pub mod stage;
 pub mod thrust;
 pub mod wrench;
 

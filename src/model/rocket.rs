@@ -7,8 +7,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::aero::{AeroModel, Aerodynamics, MassGeometry};
 use super::atmosphere::Air;
 use super::imperfection::Imperfection;
+use super::stage::{Ambient, Staging};
 use super::thrust::ThrustCurve;
 use super::wrench::Wrench;
+use crate::numerics::table::Table1;
 
 /// A value at ignition and at burnout; linear in the burnt fraction in between.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,6 +45,21 @@ pub struct Rocket {
     pub pressure_thrust: Option<PressureThrust>,
     /// A recovery parachute opened after apogee (`None`: the rocket falls as it flies).
     pub parachute: Option<Parachute>,
+    /// Several motors ([`Staging`]); `thrust` is then their summed table thrust, and the mass
+    /// follows the stages. `None`: one motor, `thrust`.
+    pub staging: Option<Box<Staging>>,
+    /// The vehicle's centre of mass and moments of inertia tabulated against time (Radulescu
+    /// 2016 appendix code: `cg_station_m`, `jyyzz_kgm2`, `jxx_kgm2`), in place of the law
+    /// linear in the mass burnt.
+    pub mass_history: Option<Box<MassHistory>>,
+}
+
+/// Tabulated mass properties against time from the first ignition (held beyond the ends).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MassHistory {
+    pub cg_from_nose_m: Table1,
+    pub inertia_transverse_kgm2: Table1,
+    pub inertia_axial_kgm2: Table1,
 }
 
 /// A recovery parachute: opened `delay_s` after apogee, it carries the rocket down with drag
@@ -69,7 +86,9 @@ pub struct PressureThrust {
 /// Mass properties at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MassState {
-    /// Thrust magnitude at this instant, N.
+    /// Time from the first ignition, s.
+    pub time_s: f64,
+    /// Table thrust magnitude at this instant (sea-level, before any ambient correction), N.
     pub thrust: f64,
     pub mass: f64,
     /// Mass flow leaving through the nozzle, kg/s (≥ 0).
@@ -108,6 +127,9 @@ impl Rocket {
     /// Mass properties at time t (mass and moments linear in the burnt fraction; see `thrust`).
     #[inline]
     pub fn mass_state(&self, t: f64) -> MassState {
+        if self.staging.is_some() || self.mass_history.is_some() {
+            return self.mass_state_general(t);
+        }
         let (thrust, f) = self.thrust.force_and_fraction(t);
         let ix = self.inertia_axial_kgm2.at(f);
         let it = self.inertia_transverse_kgm2.at(f);
@@ -116,6 +138,7 @@ impl Rocket {
             inertia += self.products_of_inertia();
         }
         MassState {
+            time_s: t,
             thrust,
             mass: self.mass_kg.at(f),
             mass_flow_out: (self.mass_kg.ignition - self.mass_kg.burnout) * thrust
@@ -129,6 +152,96 @@ impl Rocket {
         }
     }
 
+    /// Mass properties of a staged rocket, or of one with tabulated mass properties. The mass
+    /// is m₀ minus the stages' burnt propellant and dropped stages ([`Staging`]); without a
+    /// [`MassHistory`] the centre of mass and the moments are linear in the fraction of the
+    /// total mass loss m₀ − m_b that has left (a dropped stage moves them at once).
+    fn mass_state_general(&self, t: f64) -> MassState {
+        let (m0, mb) = (self.mass_kg.ignition, self.mass_kg.burnout);
+        let (thrust, lost, flow) = match &self.staging {
+            Some(s) => {
+                let st = s.state(t);
+                (st.table_thrust_n, st.mass_lost_kg, st.mass_flow_kgps)
+            }
+            None => {
+                let (f, frac) = self.thrust.force_and_fraction(t);
+                (
+                    f,
+                    (m0 - mb) * frac,
+                    (m0 - mb) * f / self.thrust.total_impulse(),
+                )
+            }
+        };
+        let g = if m0 > mb {
+            (lost / (m0 - mb)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (ix, it, cg, it_rate) = match &self.mass_history {
+            Some(h) => (
+                h.inertia_axial_kgm2.eval(t),
+                h.inertia_transverse_kgm2.eval(t),
+                h.cg_from_nose_m.eval(t),
+                h.inertia_transverse_kgm2.slope(t),
+            ),
+            None => (
+                self.inertia_axial_kgm2.at(g),
+                self.inertia_transverse_kgm2.at(g),
+                self.cg_from_nose_m.at(g),
+                if m0 > mb {
+                    (self.inertia_transverse_kgm2.burnout - self.inertia_transverse_kgm2.ignition)
+                        * flow
+                        / (m0 - mb)
+                } else {
+                    0.0
+                },
+            ),
+        };
+        let mut inertia = Matrix3::from_diagonal(&Vector3::new(ix, it, it));
+        if self.imperfection.mu2 != 0.0 || self.imperfection.mu3 != 0.0 {
+            inertia += self.products_of_inertia();
+        }
+        MassState {
+            time_s: t,
+            thrust,
+            mass: (m0 - lost).max(mb),
+            mass_flow_out: flow,
+            inertia_transverse_rate: it_rate,
+            cg_from_nose: cg,
+            inertia,
+        }
+    }
+
+    /// The table thrust at time t (sea level; every attached stage of a staged rocket).
+    #[inline]
+    pub fn table_thrust(&self, t: f64) -> f64 {
+        match &self.staging {
+            Some(s) => s.state(t).table_thrust_n,
+            None => self.thrust.force(t),
+        }
+    }
+
+    /// Whether the thrust depends on the ambient pressure or altitude.
+    pub fn needs_ambient(&self) -> bool {
+        self.pressure_thrust.is_some() || self.staging.as_ref().is_some_and(|s| s.needs_ambient())
+    }
+
+    /// The time after which the mass properties no longer change.
+    pub fn properties_end_s(&self) -> f64 {
+        let t = self.thrust.breakpoints().last().copied().unwrap_or(0.0);
+        match &self.mass_history {
+            Some(h) => [
+                &h.cg_from_nose_m,
+                &h.inertia_transverse_kgm2,
+                &h.inertia_axial_kgm2,
+            ]
+            .iter()
+            .filter_map(|tb| tb.xs().last().copied())
+            .fold(t, f64::max),
+            None => t,
+        }
+    }
+
     /// Thrust force and its moment about the centre of mass, body axes.
     ///
     /// Direction (1, α_z, −α_y) normalised (Cochran 1980 eq. A-6); applied at the thrust point
@@ -139,20 +252,24 @@ impl Rocket {
         self.thrust_wrench_at(ms, None)
     }
 
-    /// The thrust at ambient pressure `ambient_pa` ([`PressureThrust`]): the table's thrust
-    /// when the rocket has none, or when no pressure is given.
-    pub fn thrust_at(&self, table_thrust_n: f64, ambient_pa: Option<f64>) -> f64 {
-        match (self.pressure_thrust, ambient_pa) {
-            (Some(p), Some(pa)) if table_thrust_n > 0.0 => {
-                (table_thrust_n + (p.reference_pressure_pa - pa) * p.exit_area_m2).max(0.0)
+    /// The delivered thrust at ambient conditions `ambient` ([`PressureThrust`], a staged
+    /// rocket's altitude factors): the table's thrust when the rocket has no ambient
+    /// dependence, or when no conditions are given.
+    pub fn thrust_at(&self, ms: &MassState, ambient: Option<Ambient>) -> f64 {
+        if let Some(s) = &self.staging {
+            return s.thrust(ms.time_s, ambient);
+        }
+        match (self.pressure_thrust, ambient) {
+            (Some(p), Some(a)) if ms.thrust > 0.0 => {
+                (ms.thrust + (p.reference_pressure_pa - a.pressure_pa) * p.exit_area_m2).max(0.0)
             }
-            _ => table_thrust_n,
+            _ => ms.thrust,
         }
     }
 
-    /// [`Rocket::thrust_wrench`] at ambient pressure `ambient_pa` (see [`Rocket::thrust_at`]).
-    pub fn thrust_wrench_at(&self, ms: &MassState, ambient_pa: Option<f64>) -> Wrench {
-        let f = self.thrust_at(ms.thrust, ambient_pa);
+    /// [`Rocket::thrust_wrench`] at ambient conditions `ambient` (see [`Rocket::thrust_at`]).
+    pub fn thrust_wrench_at(&self, ms: &MassState, ambient: Option<Ambient>) -> Wrench {
+        let f = self.thrust_at(ms, ambient);
         if f == 0.0 {
             return Wrench::default();
         }
@@ -203,7 +320,17 @@ impl Rocket {
             cg_from_nose_m: ms.cg_from_nose,
             cg_lateral_m: self.imperfection.cg_lateral(),
         };
-        self.aero.wrench(v_air, omega, air, &geometry)
+        self.aero_at(ms.time_s).wrench(v_air, omega, air, &geometry)
+    }
+
+    /// The aerodynamics of the configuration flying at time t (a staged rocket's lowest
+    /// attached stage with its own, else the rocket's).
+    #[inline]
+    pub fn aero_at(&self, t: f64) -> &Aerodynamics {
+        match &self.staging {
+            Some(s) => s.aero_at(t).unwrap_or(&self.aero),
+            None => &self.aero,
+        }
     }
 
     pub fn without_imperfections(&self) -> Rocket {
@@ -224,6 +351,8 @@ mod tests {
         Rocket {
             pressure_thrust: None,
             parachute: None,
+            staging: None,
+            mass_history: None,
             mass_kg: Burn {
                 ignition: 100.0,
                 burnout: 60.0,

@@ -113,6 +113,17 @@ impl Table1 {
         self.y[i] + w * (self.y[i + 1] - self.y[i])
     }
 
+    /// Slope dy/dx at `x` (zero beyond the ends, where the table is held constant).
+    #[inline]
+    pub fn slope(&self, x: f64) -> f64 {
+        let n = self.x.len();
+        if n == 1 || x < self.x[0] || x >= self.x[n - 1] {
+            return 0.0;
+        }
+        let i = self.x.partition_point(|&xi| xi <= x) - 1;
+        (self.y[i + 1] - self.y[i]) / (self.x[i + 1] - self.x[i])
+    }
+
     /// Multiply every value by `k` (e.g. a thrust scale factor).
     pub fn scaled(&self, k: f64) -> Self {
         Self {

@@ -478,9 +478,10 @@ pub(crate) fn read_limited(path: &Path) -> std::io::Result<String> {
 
 /// Tables a problem may leave out, which `--set` creates when it sets one of their keys (a
 /// misspelt table is still an error).
-const OPTIONAL_TABLES: [&str; 10] = [
+const OPTIONAL_TABLES: [&str; 11] = [
     "report",
     "rocket.parachute",
+    "rocket.mass_history",
     "analysis",
     "imperfections",
     "integrator",

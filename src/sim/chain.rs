@@ -430,8 +430,8 @@ impl ChainDynamics<'_> {
                     // On the launcher the rocket is at the pivot's altitude.
                     let ambient = self
                         .rocket
-                        .pressure_thrust
-                        .map(|_| self.env.air_at(&Vector3::zeros()).pressure_pa());
+                        .needs_ambient()
+                        .then(|| self.env.air_and_ambient_at(&Vector3::zeros()).1);
                     self.rocket.thrust_wrench_at(&ms, ambient)
                 } else {
                     Wrench::default()

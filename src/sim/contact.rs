@@ -42,7 +42,7 @@ pub fn release_time(thrust: &ThrustCurve, detent_force_n: f64) -> Result<f64, Si
 /// mass nearly constant over a knot interval, so the crossing is bracketed by the knots and
 /// refined by bisection to 1e-12 s.
 fn clear_of_weight(rocket: &Rocket, g_back: f64, t0: f64) -> Result<f64, SimError> {
-    let net = |t: f64| rocket.thrust.force(t) - rocket.mass_state(t).mass * g_back;
+    let net = |t: f64| rocket.table_thrust(t) - rocket.mass_state(t).mass * g_back;
     if net(t0) >= 0.0 {
         return Ok(t0);
     }

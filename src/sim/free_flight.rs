@@ -41,7 +41,7 @@ pub struct FreeFlight<'a> {
 
 impl<'a> FreeFlight<'a> {
     pub fn new(rocket: &'a Rocket, env: &'a Environment) -> FreeFlight<'a> {
-        let t_end = rocket.thrust.breakpoints().last().copied().unwrap_or(0.0);
+        let t_end = rocket.properties_end_s();
         let coast = rocket.mass_state(t_end + 1.0);
         FreeFlight {
             rocket,
@@ -161,8 +161,8 @@ impl FreeFlight<'_> {
             self.rocket.mass_state(t)
         };
         let v_air_body = rb.transpose() * (v - self.env.wind_mps);
-        let air = self.env.air_at(&r);
-        let ambient = self.rocket.pressure_thrust.map(|_| air.pressure_pa());
+        let (air, ambient) = self.env.air_and_ambient_at(&r);
+        let ambient = self.rocket.needs_ambient().then_some(ambient);
         let thrust = self.rocket.thrust_wrench_at(&ms, ambient);
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let force_body = thrust.force + aero.force;

@@ -53,6 +53,8 @@ pub fn vacuum_rocket(
         jet_damping: false,
         pressure_thrust: None,
         parachute: None,
+        staging: None,
+        mass_history: None,
     }
 }
 

@@ -7,7 +7,8 @@ use serde::Deserialize;
 
 use crate::model::aero::{Aerodynamics, Tabulated};
 use crate::model::imperfection::Imperfection;
-use crate::model::rocket::{Burn, Parachute, PressureThrust, Rocket};
+use crate::model::rocket::{Burn, MassHistory, Parachute, PressureThrust, Rocket};
+use crate::model::stage::{Stage, Staging};
 use crate::model::thrust::{parse_eng, ThrustCurve};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
@@ -33,11 +34,51 @@ pub struct RawRocket {
     pub length_m: f64,
     #[serde(default)]
     pub jet_damping: bool,
-    pub thrust: RawThrust,
+    /// The motor of a one-motor rocket (a staged rocket gives `[[rocket.stages]]` instead).
+    #[serde(default)]
+    pub thrust: Option<RawThrust>,
     pub aero: RawAero,
     /// `[rocket.parachute]`: a recovery parachute opened after apogee.
     #[serde(default)]
     pub parachute: Option<RawParachute>,
+    /// `[[rocket.stages]]`: the motors of a staged rocket, listed from the bottom.
+    #[serde(default)]
+    pub stages: Vec<RawStage>,
+    /// `[rocket.mass_history]`: the centre of mass and moments of inertia against time.
+    #[serde(default)]
+    pub mass_history: Option<RawMassHistory>,
+}
+
+/// `[[rocket.stages]]`: one stage.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawStage {
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Ignition time from the first ignition, s.
+    #[serde(default)]
+    pub ignition_s: f64,
+    /// Time the stage leaves the vehicle (never, when absent).
+    #[serde(default)]
+    pub drop_s: Option<f64>,
+    pub propellant_kg: f64,
+    /// Structure that leaves with the stage at its drop.
+    #[serde(default)]
+    pub inert_kg: f64,
+    pub thrust: RawThrust,
+    /// The vehicle's aerodynamics while this stage is attached.
+    #[serde(default)]
+    pub aero: Option<RawAero>,
+}
+
+/// `[rocket.mass_history]`: tables against time from the first ignition.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawMassHistory {
+    pub time_s: Vec<f64>,
+    pub cg_from_nose_m: Vec<f64>,
+    pub inertia_transverse_kgm2: Vec<f64>,
+    pub inertia_axial_kgm2: Vec<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -63,6 +104,12 @@ pub struct RawThrust {
     /// for a vacuum thrust table).
     #[serde(default)]
     pub reference_pressure_pa: Option<f64>,
+    /// Altitudes of the thrust altitude-factor table, m.
+    #[serde(default)]
+    pub altitude_m: Option<Vec<f64>>,
+    /// The factor multiplying the table thrust at each altitude.
+    #[serde(default)]
+    pub altitude_factor: Option<Vec<f64>>,
 }
 
 /// `[rocket.parachute]`.
@@ -326,7 +373,6 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         };
         Ok((m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle))
     })());
-    let pressure_thrust = errs.take(pressure_thrust(&r.thrust));
     let parachute = errs.take(
         r.parachute
             .as_ref()
@@ -342,25 +388,123 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             })
             .transpose(),
     );
-    let thrust = errs.take(thrust(r.thrust, base_dir));
-    let aero =
-        errs.take(check("rocket.length_m", r.length_m, positive()).and_then(|l| aero(r.aero, l)));
-    let all = (|| Some((body?, thrust?, aero?, pressure_thrust?, parachute?)))();
+    let length_ok = check("rocket.length_m", r.length_m, positive());
+    // One motor ([rocket.thrust]) or stages ([[rocket.stages]]).
+    let motor = match (r.thrust, r.stages.is_empty()) {
+        (Some(_), false) => Err(ProblemError::field(
+            "rocket.thrust",
+            "give either [rocket.thrust] (one motor) or [[rocket.stages]], not both",
+        )),
+        (None, true) => Err(ProblemError::field(
+            "rocket.thrust",
+            "missing: give [rocket.thrust] (one motor) or [[rocket.stages]]",
+        )),
+        (Some(th), true) => one_motor(th, base_dir).map(|(c, p, k)| Motor::One(c, p, k)),
+        (None, false) => {
+            let mut stage_errs = Errors::default();
+            let built: Vec<Option<Stage>> = r
+                .stages
+                .into_iter()
+                .enumerate()
+                .map(|(i, st)| {
+                    stage_errs.take(stage(i, st, base_dir, length_ok.as_ref().ok().copied()))
+                })
+                .collect();
+            let all: Option<Vec<Stage>> = built.into_iter().collect();
+            stage_errs
+                .finish(all)
+                .and_then(|v| stack_order(&v).map(|_| v))
+                .map(Motor::Staged)
+        }
+    };
+    let motor = errs.take(motor);
+    let history = errs.take(
+        r.mass_history
+            .map(|h| mass_history(h, r.length_m))
+            .transpose(),
+    );
+    let aero = errs.take(length_ok.and_then(|l| aero(r.aero, l, "rocket.aero")));
+    let all = (|| Some((body?, motor?, aero?, parachute?, history?)))();
     let (
         (m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle),
-        thrust,
+        motor,
         aero,
-        pressure_thrust,
         parachute,
+        history,
     ) = errs.finish(all)?;
+    let staged = matches!(motor, Motor::Staged(_));
+    let (thrust, pressure_thrust, staging) = match motor {
+        Motor::One(curve, pressure, None) => (curve, pressure, None),
+        // A one-motor rocket with an altitude factor flies as one stage that never drops.
+        Motor::One(curve, pressure, Some(factor)) => {
+            let stages = Staging {
+                stages: vec![Stage {
+                    name: "motor".into(),
+                    ignition_s: 0.0,
+                    drop_s: None,
+                    propellant_kg: m0 - mb,
+                    inert_kg: 0.0,
+                    thrust: curve.clone(),
+                    pressure,
+                    altitude_factor: Some(factor),
+                    aero: None,
+                }],
+            };
+            (curve, None, Some(stages))
+        }
+        Motor::Staged(stages) => {
+            let staging = Staging { stages };
+            // The stages' losses must bring the ignition mass to the burnout mass.
+            let loss = staging.total_mass_loss();
+            let expected = m0 - loss;
+            if (expected - mb).abs() > 1e-6 * m0 {
+                return Err(ProblemError::field(
+                    "rocket.mass_burnout_kg",
+                    format!(
+                        "is {} kg, but rocket.mass_ignition_kg {} kg less the stages' propellant and dropped inert mass ({} kg) is {} kg (they must agree to 1e-6 of the ignition mass; a stage's propellant and inert mass cannot exceed what the vehicle carries)",
+                        num(mb),
+                        num(m0),
+                        num(loss),
+                        num(expected)
+                    ),
+                ));
+            }
+            let curve = staging
+                .combined_curve()
+                .map_err(|m| ProblemError::field("rocket.stages", m.to_string()))?;
+            (curve, None, Some(staging))
+        }
+    };
+    if let Some(h) = &history {
+        let aft = h
+            .cg_from_nose_m
+            .ys()
+            .iter()
+            .copied()
+            .fold(f64::MIN, f64::max);
+        if tp <= aft {
+            return Err(ProblemError::field(
+                "rocket.thrust_point_from_nose_m",
+                format!(
+                    "is {} m, not aft of rocket.mass_history.cg_from_nose_m (up to {} m from the nose): the thrust point must be aft of the CG",
+                    num(tp),
+                    num(aft)
+                ),
+            ));
+        }
+    }
     // At most 10⁴ g on the ignition mass (a gun-launched round sees some 10⁴ g; a rocket
     // motor 10² g): beyond, the flight cannot be integrated.
     let max_thrust = 1e4 * STANDARD_GRAVITY * m0;
     if thrust.peak() > max_thrust {
         return Err(ProblemError::field(
-            "rocket.thrust.force_n",
+            if staged {
+                "rocket.stages"
+            } else {
+                "rocket.thrust.force_n"
+            },
             format!(
-                "the peak thrust {} N (after rocket.thrust.scale) is more than 10⁴ g on rocket.mass_ignition_kg = {} kg (allowed: at most {} N)",
+                "the peak thrust {} N (after the thrust scale) is more than 10⁴ g on rocket.mass_ignition_kg = {} kg (allowed: at most {} N)",
                 num(thrust.peak()),
                 num(m0),
                 num(max_thrust.round())
@@ -391,25 +535,261 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         thrust,
         pressure_thrust,
         parachute,
+        staging: staging.map(Box::new),
+        mass_history: history.map(Box::new),
         aero: Aerodynamics::Tabulated(aero),
         imperfection,
         jet_damping: r.jet_damping,
     })
 }
 
+/// The motor: one, or stages.
+enum Motor {
+    One(ThrustCurve, Option<PressureThrust>, Option<Table1>),
+    Staged(Vec<Stage>),
+}
+
+/// `[rocket.thrust]` of a one-motor rocket: its curve, pressure thrust and altitude factor.
+fn one_motor(
+    th: RawThrust,
+    base_dir: &Path,
+) -> R<(ThrustCurve, Option<PressureThrust>, Option<Table1>)> {
+    let mut errs = Errors::default();
+    let pressure = errs.take(pressure_thrust(&th, "rocket.thrust"));
+    let factor = errs.take(altitude_factor(&th, "rocket.thrust"));
+    let curve = errs.take(thrust(th, base_dir, "rocket.thrust"));
+    let all = (|| Some((curve?, pressure?, factor?)))();
+    errs.finish(all)
+}
+
+/// `…thrust.altitude_m` and `altitude_factor`: the thrust factor against altitude.
+fn altitude_factor(th: &RawThrust, p: &str) -> R<Option<Table1>> {
+    match (&th.altitude_m, &th.altitude_factor) {
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(ProblemError::field(
+            &format!("{p}.altitude_factor"),
+            format!("missing ({p}.altitude_m is given)"),
+        )),
+        (None, Some(_)) => Err(ProblemError::field(
+            &format!("{p}.altitude_m"),
+            format!("missing ({p}.altitude_factor is given)"),
+        )),
+        (Some(h), Some(k)) => {
+            for (i, v) in h.iter().enumerate() {
+                check(&format!("{p}.altitude_m[{i}]"), *v, closed(-1e4, 1e7))?;
+            }
+            for (i, v) in k.iter().enumerate() {
+                check(&format!("{p}.altitude_factor[{i}]"), *v, closed(0.0, 10.0))?;
+            }
+            table(
+                &format!("{p}.altitude_m"),
+                h.clone(),
+                &format!("{p}.altitude_factor"),
+                k.clone(),
+            )
+            .map(Some)
+        }
+    }
+}
+
+/// At most this many stages.
+const MAX_STAGES: usize = 100;
+
+/// `[[rocket.stages]]` entry `i`.
+fn stage(i: usize, st: RawStage, base_dir: &Path, length: Option<f64>) -> R<Stage> {
+    let p = format!("rocket.stages[{i}]");
+    if i >= MAX_STAGES {
+        return Err(ProblemError::field(
+            "rocket.stages",
+            format!("more than {MAX_STAGES} stages"),
+        ));
+    }
+    let mut errs = Errors::default();
+    let ignition = errs.take(check(
+        &format!("{p}.ignition_s"),
+        st.ignition_s,
+        closed(0.0, 1e4),
+    ));
+    let propellant = errs.take(check(
+        &format!("{p}.propellant_kg"),
+        st.propellant_kg,
+        open_positive(1e7),
+    ));
+    let inert = errs.take(check(
+        &format!("{p}.inert_kg"),
+        st.inert_kg,
+        closed(0.0, 1e7),
+    ));
+    let th = format!("{p}.thrust");
+    let pressure = errs.take(pressure_thrust(&st.thrust, &th));
+    let factor = errs.take(altitude_factor(&st.thrust, &th));
+    let curve = errs.take(thrust(st.thrust, base_dir, &th));
+    let aero = match (st.aero, length) {
+        (Some(a), Some(l)) => errs
+            .take(aero(a, l, &format!("{p}.aero")))
+            .map(|t| Some(Aerodynamics::Tabulated(t))),
+        (None, _) => Some(None),
+        (Some(_), None) => None,
+    };
+    let drop = errs.take(
+        st.drop_s
+            .map(|d| check(&format!("{p}.drop_s"), d, closed(0.0, 1e5)))
+            .transpose(),
+    );
+    let all = (|| {
+        Some((
+            ignition?,
+            propellant?,
+            inert?,
+            pressure?,
+            factor?,
+            curve?,
+            aero?,
+            drop?,
+        ))
+    })();
+    let (ignition, propellant, inert, pressure, factor, curve, aero, drop) = errs.finish(all)?;
+    // A stage leaves after it has burnt out (a burning motor is not jettisoned).
+    let burnout = ignition + curve.burnout_time();
+    if let Some(d) = drop {
+        if d < burnout {
+            return Err(ProblemError::field(
+                &format!("{p}.drop_s"),
+                format!(
+                    "{} s is before the stage burns out at {} s ({p}.ignition_s {} s plus its thrust table's {} s): a stage is dropped at or after its burnout",
+                    num(d),
+                    num(burnout),
+                    num(ignition),
+                    num(curve.burnout_time())
+                ),
+            ));
+        }
+    }
+    Ok(Stage {
+        name: st.name.unwrap_or_else(|| format!("stage {i}")),
+        ignition_s: ignition,
+        drop_s: drop,
+        propellant_kg: propellant,
+        inert_kg: inert,
+        thrust: curve,
+        pressure,
+        altitude_factor: factor,
+        aero,
+    })
+}
+
+/// Stages are listed from the bottom: one leaves only after every stage below it.
+fn stack_order(stages: &[Stage]) -> R<()> {
+    for (k, s) in stages.iter().enumerate() {
+        let Some(d) = s.drop_s else { continue };
+        for (j, below) in stages[..k].iter().enumerate() {
+            match below.drop_s {
+                None => {
+                    return Err(ProblemError::field(
+                        &format!("rocket.stages[{k}].drop_s"),
+                        format!(
+                            "{} s, but rocket.stages[{j}] below it is never dropped (stages are listed from the bottom; a stage leaves only after those below it)",
+                            num(d)
+                        ),
+                    ))
+                }
+                Some(dj) if dj > d => {
+                    return Err(ProblemError::field(
+                        &format!("rocket.stages[{k}].drop_s"),
+                        format!(
+                            "{} s is before rocket.stages[{j}].drop_s = {} s below it: the drops overlap (stages are listed from the bottom; a stage leaves only after those below it)",
+                            num(d),
+                            num(dj)
+                        ),
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `[rocket.mass_history]`.
+fn mass_history(h: RawMassHistory, length: f64) -> R<MassHistory> {
+    let p = "rocket.mass_history";
+    let mut errs = Errors::default();
+    for (i, v) in h.time_s.iter().enumerate() {
+        errs.take(check(&format!("{p}.time_s[{i}]"), *v, closed(0.0, 1e5)));
+    }
+    for (i, v) in h.cg_from_nose_m.iter().enumerate() {
+        errs.take(check_rel(
+            &format!("{p}.cg_from_nose_m[{i}]"),
+            *v,
+            closed(0.0, length.max(0.0)),
+            "the CG must lie within rocket.length_m of the nose",
+        ));
+    }
+    for (i, v) in h.inertia_transverse_kgm2.iter().enumerate() {
+        errs.take(check(
+            &format!("{p}.inertia_transverse_kgm2[{i}]"),
+            *v,
+            open_positive(1e12),
+        ));
+    }
+    for (i, v) in h.inertia_axial_kgm2.iter().enumerate() {
+        errs.take(check(
+            &format!("{p}.inertia_axial_kgm2[{i}]"),
+            *v,
+            open_positive(1e12),
+        ));
+    }
+    let cg = errs.take(table(
+        &format!("{p}.time_s"),
+        h.time_s.clone(),
+        &format!("{p}.cg_from_nose_m"),
+        h.cg_from_nose_m,
+    ));
+    let it = errs.take(table(
+        &format!("{p}.time_s"),
+        h.time_s.clone(),
+        &format!("{p}.inertia_transverse_kgm2"),
+        h.inertia_transverse_kgm2,
+    ));
+    let ix = errs.take(table(
+        &format!("{p}.time_s"),
+        h.time_s,
+        &format!("{p}.inertia_axial_kgm2"),
+        h.inertia_axial_kgm2,
+    ));
+    let all = (|| Some((cg?, it?, ix?)))();
+    let (cg, it, ix) = errs.finish(all)?;
+    // Principal moments of a rigid body obey I_x ≤ I_y + I_z = 2 I_T.
+    for (i, (x, t)) in ix.ys().iter().zip(it.ys()).enumerate() {
+        check_rel(
+            &format!("{p}.inertia_axial_kgm2[{i}]"),
+            *x,
+            closed(0.0, 2.0 * t),
+            "a rigid body's axial inertia is at most 2 × the transverse one",
+        )?;
+    }
+    Ok(MassHistory {
+        cg_from_nose_m: cg,
+        inertia_transverse_kgm2: it,
+        inertia_axial_kgm2: ix,
+    })
+}
+
 /// `rocket.thrust.nozzle_exit_area_m2` and `reference_pressure_pa`: the pressure thrust.
-fn pressure_thrust(th: &RawThrust) -> R<Option<PressureThrust>> {
+fn pressure_thrust(th: &RawThrust, p: &str) -> R<Option<PressureThrust>> {
     match (th.nozzle_exit_area_m2, th.reference_pressure_pa) {
         (None, None) => Ok(None),
         (None, Some(_)) => Err(ProblemError::field(
-            "rocket.thrust.reference_pressure_pa",
-            "needs rocket.thrust.nozzle_exit_area_m2 (the pressure thrust is (p_ref − p_a) × exit area)",
+            &format!("{p}.reference_pressure_pa"),
+            format!(
+                "needs {p}.nozzle_exit_area_m2 (the pressure thrust is (p_ref − p_a) × exit area)"
+            ),
         )),
-        (Some(a), p) => Ok(Some(PressureThrust {
-            exit_area_m2: check("rocket.thrust.nozzle_exit_area_m2", a, open_positive(100.0))?,
+        (Some(a), pref) => Ok(Some(PressureThrust {
+            exit_area_m2: check(&format!("{p}.nozzle_exit_area_m2"), a, open_positive(100.0))?,
             reference_pressure_pa: check(
-                "rocket.thrust.reference_pressure_pa",
-                p.unwrap_or(101_325.0),
+                &format!("{p}.reference_pressure_pa"),
+                pref.unwrap_or(101_325.0),
                 closed(0.0, 2e5),
             )?,
         })),
@@ -417,14 +797,14 @@ fn pressure_thrust(th: &RawThrust) -> R<Option<PressureThrust>> {
 }
 
 /// `[rocket.thrust]`: a table or a RASP `.eng` file, scaled in force and time.
-fn thrust(th: RawThrust, base_dir: &Path) -> R<ThrustCurve> {
-    let scale = check("rocket.thrust.scale", th.scale, positive())?;
-    let time_scale = check("rocket.thrust.time_scale", th.time_scale, positive())?;
+fn thrust(th: RawThrust, base_dir: &Path, p: &str) -> R<ThrustCurve> {
+    let scale = check(&format!("{p}.scale"), th.scale, positive())?;
+    let time_scale = check(&format!("{p}.time_scale"), th.time_scale, positive())?;
     let (t, f) = match (th.time_s, th.force_n, th.eng_file) {
         (Some(t), Some(f), None) => (t, f),
         (None, None, Some(file)) => {
             let path = base_dir.join(&file);
-            let field = "rocket.thrust.eng_file";
+            let field = &format!("{p}.eng_file");
             let text = crate::problem::read_limited(&path).map_err(|e| {
                 ProblemError::field(field, format!("cannot read '{}': {e}", path.display()))
             })?;
@@ -444,109 +824,109 @@ fn thrust(th: RawThrust, base_dir: &Path) -> R<ThrustCurve> {
         }
         (None, None, None) => {
             return Err(ProblemError::field(
-                "rocket.thrust",
+                p,
                 "give either time_s and force_n, or eng_file",
             ))
         }
         (Some(_), None, _) => {
             return Err(ProblemError::field(
-                "rocket.thrust.force_n",
+                &format!("{p}.force_n"),
                 "missing (time_s is given)",
             ))
         }
         (None, Some(_), _) => {
             return Err(ProblemError::field(
-                "rocket.thrust.time_s",
+                &format!("{p}.time_s"),
                 "missing (force_n is given)",
             ))
         }
         (Some(_), Some(_), Some(_)) => {
             return Err(ProblemError::field(
-                "rocket.thrust.eng_file",
+                &format!("{p}.eng_file"),
                 "give either time_s and force_n, or eng_file, not both",
             ))
         }
     };
-    let tbl = table("rocket.thrust.time_s", t, "rocket.thrust.force_n", f)?;
+    let tbl = table(&format!("{p}.time_s"), t, &format!("{p}.force_n"), f)?;
     let t: Vec<f64> = tbl.xs().iter().map(|v| v * time_scale).collect();
     let f: Vec<f64> = tbl.ys().iter().map(|v| v * scale).collect();
     if let Some((i, v)) = f.iter().enumerate().find(|(_, v)| **v < 0.0) {
         return Err(ProblemError::field(
-            "rocket.thrust.force_n",
+            &format!("{p}.force_n"),
             format!("entry {i} is {v} N (thrust must be ≥ 0)"),
         ));
     }
     if t[0] < 0.0 {
         return Err(ProblemError::field(
-            "rocket.thrust.time_s",
+            &format!("{p}.time_s"),
             format!("first time {} s is negative (must be ≥ 0)", t[0]),
         ));
     }
-    ThrustCurve::new("rocket.thrust", t, f).map_err(|m| {
+    ThrustCurve::new(p, t, f).map_err(|m| {
         let msg = match m {
             ModelError::Thrust { message, .. } => message,
             other => other.to_string(),
         };
-        ProblemError::field("rocket.thrust.force_n", msg)
+        ProblemError::field(&format!("{p}.force_n"), msg)
     })
 }
 
 /// `[rocket.aero]`: the tabulated stability-derivative model (Cochran 1980 Table 3); the
 /// centre of pressure within two body lengths of the nose.
-fn aero(a: RawAero, length: f64) -> R<Tabulated> {
+fn aero(a: RawAero, length: f64, p: &str) -> R<Tabulated> {
     let aero = Tabulated::new(
         // A reference area and length of the body: at most its length squared, and its length.
         check_rel(
-            "rocket.aero.reference_area_m2",
+            &format!("{p}.reference_area_m2"),
             a.reference_area_m2,
             open_positive(length * length),
             "at most rocket.length_m²",
         )?,
         check_rel(
-            "rocket.aero.reference_length_m",
+            &format!("{p}.reference_length_m"),
             a.reference_length_m,
             open_positive(length),
             "at most rocket.length_m",
         )?,
         mach_table(
-            "rocket.aero.axial_mach",
+            &format!("{p}.axial_mach"),
             a.axial_mach,
-            "rocket.aero.axial_force_coeff",
+            &format!("{p}.axial_force_coeff"),
             a.axial_force_coeff,
         )?,
         mach_table(
-            "rocket.aero.mach",
+            &format!("{p}.mach"),
             a.mach.clone(),
-            "rocket.aero.normal_force_slope_per_rad",
+            &format!("{p}.normal_force_slope_per_rad"),
             a.normal_force_slope_per_rad,
         )?,
         mach_table(
-            "rocket.aero.mach",
+            &format!("{p}.mach"),
             a.mach.clone(),
-            "rocket.aero.pitch_damping_cmq",
+            &format!("{p}.pitch_damping_cmq"),
             a.pitch_damping_cmq,
         )?,
         mach_table(
-            "rocket.aero.mach",
+            &format!("{p}.mach"),
             a.mach,
-            "rocket.aero.cp_from_nose_m",
+            &format!("{p}.cp_from_nose_m"),
             a.cp_from_nose_m,
         )?,
         Table1::new(
-            "rocket.aero.roll_damping_clp",
+            &format!("{p}.roll_damping_clp"),
             vec![0.0],
             vec![check(
-                "rocket.aero.roll_damping_clp",
+                &format!("{p}.roll_damping_clp"),
                 a.roll_damping_clp,
                 closed(-1e4, 1e2),
             )?],
         )
-        .map_err(|m| ProblemError::field("rocket.aero.roll_damping_clp", m.to_string()))?,
+        .map_err(|m| ProblemError::field(&format!("{p}.roll_damping_clp"), m.to_string()))?,
     )
-    .map_err(|m| ProblemError::field("rocket.aero.mach", m.to_string()))?;
+    .map_err(|m| ProblemError::field(&format!("{p}.mach"), m.to_string()))?;
     if aero.axial_table().ys().iter().all(|&c| c < 0.0) {
         return Err(ProblemError::field(
-            "rocket.aero.axial_force_coeff",
+            &format!("{p}.axial_force_coeff"),
             "every entry is negative: C_A is positive for drag (a negative axial coefficient pushes the rocket forward)",
         ));
     }
@@ -554,18 +934,23 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
     // 30 per rad, C_mq down to some −10⁴): beyond them the flight cannot be integrated.
     for (key, tab, lo, hi) in [
         (
-            "rocket.aero.axial_force_coeff",
+            &format!("{p}.axial_force_coeff"),
             aero.axial_table(),
             -10.0,
             100.0,
         ),
         (
-            "rocket.aero.normal_force_slope_per_rad",
+            &format!("{p}.normal_force_slope_per_rad"),
             aero.normal_table(),
             -100.0,
             1000.0,
         ),
-        ("rocket.aero.pitch_damping_cmq", aero.cmq_table(), -1e6, 1e3),
+        (
+            &format!("{p}.pitch_damping_cmq"),
+            aero.cmq_table(),
+            -1e6,
+            1e3,
+        ),
     ] {
         for (i, v) in tab.ys().iter().enumerate() {
             check(&format!("{key}[{i}]"), *v, closed(lo, hi))?;
@@ -573,7 +958,7 @@ fn aero(a: RawAero, length: f64) -> R<Tabulated> {
     }
     for (i, v) in aero.cp_table().ys().iter().enumerate() {
         check(
-            &format!("rocket.aero.cp_from_nose_m[{i}]"),
+            &format!("{p}.cp_from_nose_m[{i}]"),
             *v,
             closed(0.0, 2.0 * length),
         )?;
