@@ -18,5 +18,6 @@ mod salvo_cli;
 mod scenario;
 mod solve;
 mod solve_salvo;
+mod stages;
 mod sweep_cli;
 mod trade;

@@ -192,7 +192,7 @@ impl ProblemDoc {
             if table.get(*p).is_none() && optional_table(&parts[..=i]) {
                 table.insert(p.to_string(), toml::Value::Table(toml::Table::new()));
             }
-            table = match table.get_mut(*p) {
+            table = match descend(table, p) {
                 Some(toml::Value::Table(t)) => t,
                 Some(_) => {
                     return Err(ProblemError::field(key, format!("'{p}' is not a table")));
@@ -246,7 +246,7 @@ impl ProblemDoc {
             if table.get(*p).is_none() && optional_table(&parts[..=i]) {
                 table.insert(p.to_string(), toml::Value::Table(toml::Table::new()));
             }
-            table = match table.get_mut(*p) {
+            table = match descend(table, p) {
                 Some(toml::Value::Table(t)) => t,
                 _ => {
                     return Err(ProblemError::field(
@@ -491,6 +491,20 @@ const OPTIONAL_TABLES: [&str; 11] = [
     "salvo.imperfections",
     "salvo.impingement",
 ];
+
+/// The value under `p` in `table`: a key, or `name[i]`, entry i of an array of tables (e.g.
+/// `rocket.stages[1].propellant_kg`).
+fn descend<'a>(table: &'a mut toml::Table, p: &str) -> Option<&'a mut toml::Value> {
+    if let Some((name, rest)) = p.split_once('[') {
+        let i: usize = rest.strip_suffix(']')?.parse().ok()?;
+        match table.get_mut(name)? {
+            toml::Value::Array(a) => a.get_mut(i),
+            _ => None,
+        }
+    } else {
+        table.get_mut(p)
+    }
+}
 
 /// Whether the dotted path `parts` names an optional table.
 fn optional_table(parts: &[&str]) -> bool {
