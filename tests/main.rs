@@ -1,5 +1,6 @@
 //! The integration tests, one binary: one module per capability, shared helpers in `common`.
 
+mod aerobee150a;
 mod aerobee_control;
 mod bad_input;
 mod closed_forms;
