@@ -15,6 +15,7 @@ mod invariants;
 mod layering;
 mod montecarlo;
 mod mrl1977;
+mod planar;
 mod salvo_cli;
 mod scenario;
 mod solve;

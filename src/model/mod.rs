@@ -6,6 +6,7 @@ pub mod aero;
 pub mod atmosphere;
 pub mod dispersion;
 pub mod environment;
+pub mod flight_model;
 pub mod gravity;
 pub mod imperfection;
 pub mod launch;

@@ -44,6 +44,8 @@ pub struct Scenario {
     /// ignition, s.
     pub max_time_s: f64,
     pub integrator: IntegratorSettings,
+    /// The free-flight equations: 6-DOF, or planar 3-DOF.
+    pub model: super::flight_model::FlightModel,
 }
 
 impl Scenario {

@@ -8,6 +8,7 @@
 
 mod check;
 pub mod error;
+mod planar;
 pub(crate) mod schema;
 pub(crate) mod tables;
 pub mod warnings;
@@ -582,6 +583,9 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
     // Every table is checked, and the errors of all of them reported together; a table whose
     // inputs failed is skipped (its errors would only repeat theirs).
     let mut errs = Errors::default();
+    if p.model == crate::model::flight_model::FlightModel::Planar {
+        errs.take(planar::check(&p));
+    }
     let imperfection = errs.take(tables::rocket::imperfection(&p.imperfections));
     let rocket = errs.take(tables::rocket::build(
         p.rocket,
@@ -677,6 +681,7 @@ fn build(p: RawProblem, base_dir: &Path) -> Result<(Problem, Vec<RawKey>), Probl
             end,
             max_time_s,
             integrator,
+            model: p.model,
         },
         analysis,
         design,

@@ -15,12 +15,14 @@ use super::tables::rail::RawRail;
 use super::tables::rocket::{RawImperfections, RawRocket};
 use super::tables::rounds::{RawSalvo, RawTubes};
 use super::tables::sections::{RawAnalysis, RawDesign, RawReport};
+use crate::model::flight_model::FlightModel;
 
 /// The top-level keys of a problem file (each table read on its own, so that errors in
 /// several tables are reported together).
-const TOP_KEYS: [&str; 16] = [
+const TOP_KEYS: [&str; 17] = [
     "name",
     "description",
+    "model",
     "rocket",
     "imperfections",
     "launcher",
@@ -37,11 +39,31 @@ const TOP_KEYS: [&str; 16] = [
     "report",
 ];
 
+/// `model`: "6dof" (the default) or "3dof" (planar).
+#[derive(Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
+enum RawModel {
+    #[serde(rename = "6dof")]
+    SixDof,
+    #[serde(rename = "3dof")]
+    ThreeDof,
+}
+
+impl From<RawModel> for FlightModel {
+    fn from(m: RawModel) -> FlightModel {
+        match m {
+            RawModel::SixDof => FlightModel::SixDof,
+            RawModel::ThreeDof => FlightModel::Planar,
+        }
+    }
+}
+
 /// A problem file as written.
 #[derive(Debug, Clone)]
 pub struct RawProblem {
     pub name: Option<String>,
     pub description: Option<String>,
+    /// `model`: the free-flight equations.
+    pub model: FlightModel,
     pub rocket: RawRocket,
     pub imperfections: RawImperfections,
     pub kind: LauncherKind,
@@ -329,6 +351,10 @@ pub fn deserialize(doc: &toml::Table, source: &str) -> Result<RawProblem, Proble
     };
     let name = errs.take(section::<String>(doc, "name", source));
     let description = errs.take(section::<String>(doc, "description", source));
+    let model = errs.take(
+        section::<RawModel>(doc, "model", source)
+            .map(|m| m.map_or(FlightModel::SixDof, FlightModel::from)),
+    );
     let rocket = errs.take(required::<RawRocket>(doc, "rocket", source));
     let imperfections = errs.take(defaulted::<RawImperfections>(doc, "imperfections", source));
     let rail = errs.take(required::<RawRail>(doc, "rail", source));
@@ -349,6 +375,7 @@ pub fn deserialize(doc: &toml::Table, source: &str) -> Result<RawProblem, Proble
         Some(RawProblem {
             name: name?,
             description: description?,
+            model: model?,
             rocket: rocket?,
             imperfections: imperfections?,
             kind: kind?,

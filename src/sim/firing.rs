@@ -145,6 +145,7 @@ impl Simulator {
             rocket: &rocket,
             env: &s.env,
             integrator: &s.integrator,
+            model: s.model,
             azimuth_rad: s.launch.azimuth_rad,
             end: s.end,
             max_time_s: s.max_time_s,

@@ -9,6 +9,7 @@ use super::free_flight::{self, FlightState, FreeFlight};
 use super::record::{point_summary, EogState, PointSummary, Recorder};
 use super::SimError;
 use crate::model::environment::{Environment, Ground};
+use crate::model::flight_model::FlightModel;
 use crate::model::rocket::Rocket;
 use crate::model::scenario::EndCondition;
 use crate::numerics::{segmented, Direction, Event, IntegratorSettings};
@@ -32,6 +33,7 @@ pub(crate) struct FlightPlan<'a> {
     pub end: EndCondition,
     pub max_time_s: f64,
     pub muzzle: Option<Muzzle>,
+    pub model: FlightModel,
 }
 
 /// Where the free flight ended.
@@ -54,7 +56,7 @@ fn fail(phase: &'static str) -> impl Fn(crate::numerics::NumericsError) -> SimEr
 
 impl FlightPlan<'_> {
     pub(crate) fn fly(&self, eog: &EogState, rec: &mut Recorder) -> Result<FlightEnd, SimError> {
-        let ff = FreeFlight::new(self.rocket, self.env);
+        let ff = FreeFlight::new(self.rocket, self.env).with_model(self.model);
         // The contact phases give the rate relative to E; free flight carries the inertial one
         // (ω + Ω_E on a rotating earth, `free_flight` module docs).
         let omega = match self.env.earth_rotation_radps {
@@ -231,9 +233,11 @@ impl FlightPlan<'_> {
             }
         }
         if !ended {
-            let canopy = FreeFlight::new(self.rocket, self.env).under_parachute(
-                parachute_open_s.and(self.rocket.parachute.map(|c| c.drag_area_m2)),
-            );
+            let canopy = FreeFlight::new(self.rocket, self.env)
+                .with_model(self.model)
+                .under_parachute(
+                    parachute_open_s.and(self.rocket.parachute.map(|c| c.drag_area_m2)),
+                );
             let phase = if parachute_open_s.is_some() {
                 "parachute descent"
             } else {

@@ -20,6 +20,7 @@
 use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
 
 use crate::model::environment::Environment;
+use crate::model::flight_model::FlightModel;
 use crate::model::rocket::{MassState, Rocket};
 use crate::numerics::frames::rot_x;
 use crate::numerics::ode::{OdeSystem, RhsError};
@@ -32,6 +33,8 @@ pub struct FreeFlight<'a> {
     pub env: &'a Environment,
     /// Under an open parachute: its drag area C_D S, m² (the rocket a point mass).
     pub parachute_drag_area_m2: Option<f64>,
+    /// 6-DOF, or the planar 3-DOF equations ([`FreeFlight::planar`]).
+    pub model: FlightModel,
     /// After the thrust table's last breakpoint the mass properties no longer change: the
     /// time and the state, computed once (`Rocket::mass_state` gives the same values there).
     coast: (f64, MassState),
@@ -47,6 +50,7 @@ impl<'a> FreeFlight<'a> {
             rocket,
             env,
             parachute_drag_area_m2: None,
+            model: FlightModel::SixDof,
             coast: (t_end, coast),
             coast_inverse: coast.inertia.try_inverse(),
         }
@@ -54,6 +58,11 @@ impl<'a> FreeFlight<'a> {
 }
 
 impl FreeFlight<'_> {
+    /// The same flight with the free-flight equations `model`.
+    pub fn with_model(self, model: FlightModel) -> Self {
+        FreeFlight { model, ..self }
+    }
+
     /// The same flight, under an open parachute of drag area `drag_area_m2` when given.
     pub fn under_parachute(self, drag_area_m2: Option<f64>) -> Self {
         FreeFlight {
@@ -143,10 +152,61 @@ impl FreeFlight<'_> {
         d
     }
 
+    /// The planar 3-DOF equations (Radulescu 2016 §3; [`FlightModel::Planar`]) on the same
+    /// state: the body turns about its y axis only (the normal to the vertical plane of fire,
+    /// for an attitude of azimuth and pitch), so roll φ, the roll rate p and the yaw rate r_N
+    /// stay zero, and the translation keeps to the plane:
+    ///   m v̇ = Π [R_b (F_x, 0, F_z) + m g],  J_yy q̇ = M_y,  q̇_N = ½ q_N ⊗ (0, 0, q, 0)
+    /// with Π the projection onto the plane (it removes the out-of-plane part of gravity off
+    /// the plane's centre line, zero for one rocket on the plane of fire). Thrust, air forces
+    /// and moments are the 6-DOF model's, of which the out-of-plane parts are zero for the
+    /// in-plane inputs the problem check admits (`model = "3dof"`).
+    fn planar(&self, t: f64, y: &FlightState) -> FlightState {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let rb = n_rotation(y);
+        let q_rate = y[12];
+        let omega_b = Vector3::new(0.0, q_rate, 0.0);
+        let ms = if t > self.coast.0 {
+            self.coast.1
+        } else {
+            self.rocket.mass_state(t)
+        };
+        let v_air_body = rb.transpose() * (v - self.env.wind_mps);
+        let (air, ambient) = self.env.air_and_ambient_at(&r);
+        let ambient = self.rocket.needs_ambient().then_some(ambient);
+        let thrust = self.rocket.thrust_wrench_at(&ms, ambient);
+        let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
+        let jet = self.rocket.jet_damping_moment(&ms, &omega_b);
+        let force_body = Vector3::new(
+            thrust.force.x + aero.force.x,
+            0.0,
+            thrust.force.z + aero.force.z,
+        );
+        let normal = rb.column(1).into_owned();
+        let mut accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        accel -= normal * normal.dot(&accel);
+        let q_dot = (thrust.moment.y + aero.moment.y + jet.y) / ms.inertia[(1, 1)];
+        let q = Quaternion::new(y[6], y[7], y[8], y[9]);
+        let qd = q * Quaternion::new(0.0, 0.0, q_rate, 0.0) * 0.5;
+        let mut d = FlightState::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&v);
+        d.fixed_rows_mut::<3>(3).copy_from(&accel);
+        d[6] = qd.w;
+        d[7] = qd.i;
+        d[8] = qd.j;
+        d[9] = qd.k;
+        d[12] = q_dot;
+        d
+    }
+
     #[inline]
     pub fn derivative(&self, t: f64, y: &FlightState) -> FlightState {
         if let Some(cds) = self.parachute_drag_area_m2 {
             return self.under_canopy(t, y, cds);
+        }
+        if self.model == FlightModel::Planar {
+            return self.planar(t, y);
         }
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
