@@ -85,3 +85,141 @@ fn the_frozen_lqr_reproduces_the_seeds_gain_riccati_solution_and_poles() {
         close(pole.re, want, 4, "closed-loop pole");
     }
 }
+
+mod in_the_loop {
+    //! The thrust-vector controller in the loop (`[rocket.tvc]`, `sim::tvc`).
+    use launchopt::problem::ProblemDoc;
+    use launchopt::sim::{Simulator, Summary};
+
+    fn sim(path: &str, edits: &[(&str, f64)]) -> Simulator {
+        let mut d = ProblemDoc::load(std::path::Path::new(path)).unwrap();
+        for (k, v) in edits {
+            d.set(k, *v).unwrap();
+        }
+        Simulator::new(d.validate().unwrap().scenario).unwrap()
+    }
+
+    fn fly(path: &str, edits: &[(&str, f64)]) -> Summary {
+        sim(path, edits).run(false).unwrap().summary
+    }
+
+    fn impact(s: &Summary) -> (f64, f64) {
+        (s.end.x_m, s.end.y_m)
+    }
+
+    /// Without imperfections the regulator has next to nothing to do: it trims the nominal
+    /// flight's small angle of attack (under 0.02° in the window), which moves the 59.3 km
+    /// impact by 5.4 m and the apogee by 0.2 m. Bound: 20 m and 1 m.
+    #[test]
+    fn the_nominal_flight_needs_no_control() {
+        let plain = fly("problems/aerobee150a_88deg.toml", &[]);
+        let tvc = fly("problems/aerobee150a_tvc.toml", &[]);
+        let (a, b) = (impact(&plain), impact(&tvc));
+        assert!((a.0 - b.0).hypot(a.1 - b.1) < 20.0, "{a:?} against {b:?}");
+        let (ha, hb) = (
+            plain.flight.apogee.unwrap().altitude_m,
+            tvc.flight.apogee.unwrap().altitude_m,
+        );
+        assert!((ha - hb).abs() < 1.0, "apogee {ha} against {hb}");
+    }
+
+    /// A 1 mrad thrust misalignment in both planes throws the uncontrolled rocket 230 km off
+    /// its nominal impact point; the regulator (on from 5 s) holds it within 8 km. Bound: the
+    /// controlled miss at least 10× smaller. Both the 6-DOF and the 3-DOF flights steer
+    /// (the planar one in pitch only).
+    #[test]
+    fn the_regulator_holds_a_misaligned_rocket_near_its_nominal_path() {
+        let nominal = impact(&fly("problems/aerobee150a_88deg.toml", &[]));
+        let bent = [
+            ("imperfections.thrust_misalignment_y_rad", 0.001),
+            ("imperfections.thrust_misalignment_z_rad", 0.001),
+        ];
+        let miss = |p: (f64, f64)| (p.0 - nominal.0).hypot(p.1 - nominal.1);
+        let free = miss(impact(&fly("problems/aerobee150a_88deg.toml", &bent)));
+        let held = miss(impact(&fly("problems/aerobee150a_tvc.toml", &bent)));
+        assert!(
+            free > 10.0 * held,
+            "miss {free} m free, {held} m controlled"
+        );
+        let mut d =
+            ProblemDoc::load(std::path::Path::new("problems/aerobee150a_tvc.toml")).unwrap();
+        d.set_value("model", toml::Value::String("3dof".into()))
+            .unwrap();
+        d.set("imperfections.thrust_misalignment_y_rad", 0.001)
+            .unwrap();
+        let planar = Simulator::new(d.validate().unwrap().scenario)
+            .unwrap()
+            .run(false)
+            .unwrap()
+            .summary;
+        let free_planar = miss(impact(&fly("problems/aerobee150a_88deg.toml", &bent[..1])));
+        assert!(free_planar > 10.0 * miss(impact(&planar)));
+    }
+
+    /// Every design point of the scheduled law (one a second from 5 s to 50 s) is a stable
+    /// closed loop, and the frozen law has one design point, at the nominal flight's largest
+    /// dynamic pressure in the window.
+    #[test]
+    fn every_scheduled_design_is_stable_and_the_frozen_one_is_at_max_q() {
+        let s = sim("problems/aerobee150a_tvc.toml", &[]);
+        let law = s.tvc_law().expect("a law");
+        assert_eq!(law.design.len(), 46);
+        for d in &law.design {
+            assert!(
+                d.poles.iter().all(|p| p.0 < 0.0),
+                "t = {}: poles {:?}",
+                d.t_s,
+                d.poles
+            );
+        }
+        let mut doc =
+            ProblemDoc::load(std::path::Path::new("problems/aerobee150a_tvc.toml")).unwrap();
+        doc.set_value("rocket.tvc.schedule", toml::Value::String("frozen".into()))
+            .unwrap();
+        let frozen = Simulator::new(doc.validate().unwrap().scenario).unwrap();
+        let f = frozen.tvc_law().unwrap();
+        assert_eq!(f.design.len(), 1);
+        // The nominal flight's largest q̄ (77.7 kPa at 24.5 s) is inside the window; the
+        // design time is the nearest reference sample (at most 0.05 s apart).
+        let t = f.design[0].t_s;
+        let max_q_t = fly("problems/aerobee150a_88deg.toml", &[])
+            .flight
+            .max_dynamic_pressure_t_s;
+        assert!(
+            (t - max_q_t).abs() < 0.06,
+            "frozen design at {t} s, max q at {max_q_t} s"
+        );
+    }
+
+    /// Bad controller input exits 2 naming the field.
+    #[test]
+    fn bad_controller_input_names_the_field() {
+        for (key, v, field) in [
+            ("rocket.tvc.max_angle_deg", 0.0, "rocket.tvc.max_angle_deg"),
+            ("rocket.tvc.max_angle_deg", -1.0, "rocket.tvc.max_angle_deg"),
+            (
+                "rocket.tvc.max_rate_deg_s",
+                0.0,
+                "rocket.tvc.max_rate_deg_s",
+            ),
+            ("rocket.tvc.off_s", 4.0, "rocket.tvc.off_s"),
+            (
+                "rocket.tvc.gimbal_from_nose_m",
+                3.0,
+                "rocket.tvc.gimbal_from_nose_m",
+            ),
+            (
+                "rocket.tvc.servo_time_constant_s",
+                0.0,
+                "rocket.tvc.servo_time_constant_s",
+            ),
+            ("rocket.tvc.r_weight", 0.0, "rocket.tvc.r_weight"),
+        ] {
+            let mut d =
+                ProblemDoc::load(std::path::Path::new("problems/aerobee150a_tvc.toml")).unwrap();
+            d.set(key, v).unwrap();
+            let err = d.validate().expect_err(key).to_string();
+            assert!(err.contains(field), "{key} = {v}: {err}");
+        }
+    }
+}

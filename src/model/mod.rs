@@ -18,6 +18,7 @@ pub mod rounds;
 pub mod scenario;
 pub mod stage;
 pub mod thrust;
+pub mod tvc;
 pub mod wrench;
 
 impl ModelError {

@@ -52,6 +52,8 @@ pub struct Rocket {
     /// 2016 appendix code: `cg_station_m`, `jyyzz_kgm2`, `jxx_kgm2`), in place of the law
     /// linear in the mass burnt.
     pub mass_history: Option<Box<MassHistory>>,
+    /// A thrust-vector controller (`None`: a fixed nozzle).
+    pub tvc: Option<Box<super::tvc::Tvc>>,
 }
 
 /// Tabulated mass properties against time from the first ignition (held beyond the ends).
@@ -290,6 +292,38 @@ impl Rocket {
         }
     }
 
+    /// The thrust wrench with the nozzle gimballed by δ_p (pitch) and δ_y (yaw) about the
+    /// gimbal point `gimbal_from_nose_m`, where the thrust then acts (Radulescu 2016 §4: the
+    /// control moment T ε δ, ε the gimbal's arm aft of C). The gimbal turns the thrust line
+    /// from (1, α_z, −α_y) to (1, α_z − δ_y, −α_y + δ_p), so δ_p > 0 pitches the nose up
+    /// (+M_y = ε T δ_p) and δ_y > 0 yaws it right (+M_z = ε T δ_y), to first order.
+    pub fn thrust_wrench_gimballed(
+        &self,
+        ms: &MassState,
+        ambient: Option<Ambient>,
+        delta_p: f64,
+        delta_y: f64,
+        gimbal_from_nose_m: f64,
+    ) -> Wrench {
+        let f = self.thrust_at(ms, ambient);
+        if f == 0.0 {
+            return Wrench::default();
+        }
+        let im = &self.imperfection;
+        let dir = Vector3::new(1.0, im.alpha_z - delta_y, -im.alpha_y + delta_p).normalize();
+        let force = dir * f;
+        let lc = gimbal_from_nose_m - ms.cg_from_nose;
+        let r = Vector3::new(
+            -lc,
+            im.offset_y - im.cg_offset_y,
+            im.offset_z - im.cg_offset_z,
+        );
+        Wrench {
+            force,
+            moment: r.cross(&force),
+        }
+    }
+
     /// Jet damping moment about C, only when enabled. A control-volume balance of the burning
     /// rocket gives J ω̇ + ω × Jω = M − J̇ ω − ṁ r_e × (ω × r_e); the free-flight equations drop
     /// the J̇ ω term (mass leaving takes its own angular momentum, which is exact for roll), so
@@ -353,6 +387,7 @@ mod tests {
             parachute: None,
             staging: None,
             mass_history: None,
+            tvc: None,
             mass_kg: Burn {
                 ignition: 100.0,
                 burnout: 60.0,

@@ -479,10 +479,11 @@ pub(crate) fn read_limited(path: &Path) -> std::io::Result<String> {
 
 /// Tables a problem may leave out, which `--set` creates when it sets one of their keys (a
 /// misspelt table is still an error).
-const OPTIONAL_TABLES: [&str; 11] = [
+const OPTIONAL_TABLES: [&str; 12] = [
     "report",
     "rocket.parachute",
     "rocket.mass_history",
+    "rocket.tvc",
     "analysis",
     "imperfections",
     "integrator",

@@ -146,6 +146,7 @@ impl Simulator {
             env: &s.env,
             integrator: &s.integrator,
             model: s.model,
+            tvc: self.tvc.as_deref(),
             azimuth_rad: s.launch.azimuth_rad,
             end: s.end,
             max_time_s: s.max_time_s,

@@ -5,8 +5,11 @@
 
 use nalgebra::Vector3;
 
-use super::free_flight::{self, FlightState, FreeFlight};
+use super::free_flight::{self, FlightState, FreeFlight, N_FLIGHT};
 use super::record::{point_summary, EogState, PointSummary, Recorder};
+use super::tvc::{
+    flight_part, with_gimbal, ControlledFlight, ControlledState, TvcLaw, N_CONTROLLED,
+};
 use super::SimError;
 use crate::model::environment::{Environment, Ground};
 use crate::model::flight_model::FlightModel;
@@ -34,6 +37,8 @@ pub(crate) struct FlightPlan<'a> {
     pub max_time_s: f64,
     pub muzzle: Option<Muzzle>,
     pub model: FlightModel,
+    /// The thrust-vector control law, in the loop over its feedback window.
+    pub tvc: Option<&'a TvcLaw>,
 }
 
 /// Where the free flight ended.
@@ -49,6 +54,9 @@ pub(crate) struct FlightEnd {
     pub steps: usize,
     pub evals: usize,
 }
+
+/// An event function of the flight, read on the controlled state.
+type ControlledEventFn<'a> = Box<dyn Fn(f64, &ControlledState) -> f64 + 'a>;
 
 fn fail(phase: &'static str) -> impl Fn(crate::numerics::NumericsError) -> SimError {
     move |source| SimError::Integration { phase, source }
@@ -152,7 +160,7 @@ impl FlightPlan<'_> {
             direction: Direction::Rising,
             terminal: true,
         }];
-        let events: &[Event<'_, 14>] = match self.end {
+        let events: &[Event<'_, N_FLIGHT>] = match self.end {
             EndCondition::Time { .. } | EndCondition::TubeExit => &[],
             EndCondition::Range { .. } => &events_range,
             EndCondition::Impact => &events_impact,
@@ -161,15 +169,83 @@ impl FlightPlan<'_> {
         let mut burnout_state = None;
         let mut ended = ended_in_tube;
         if !ended && t_bo > t && t_bo < end_time {
-            let out = segmented(&ff, settings, t, y, t_bo, knots, events, &mut observer)
-                .map_err(fail("free flight"))?;
-            steps += out.steps;
-            evals += out.rhs_evals;
-            y = out.y;
-            t = out.t;
-            if out.event.is_some() {
-                ended = true;
-            } else {
+            // The burn, with the controller in the loop over its feedback window (the gimbal
+            // centred outside it).
+            let mut legs: Vec<(f64, bool)> = Vec::new();
+            match self.tvc {
+                Some(law) if law.tvc.off_s > t && law.tvc.on_s < t_bo => {
+                    let (on, off) = (law.tvc.on_s.max(t), law.tvc.off_s.min(t_bo));
+                    if on > t {
+                        legs.push((on, false));
+                    }
+                    legs.push((off, true));
+                    if off < t_bo {
+                        legs.push((t_bo, false));
+                    }
+                }
+                _ => legs.push((t_bo, false)),
+            }
+            for (t_to, controlled) in legs {
+                let event = match (controlled, self.tvc) {
+                    (true, Some(law)) => {
+                        let cf = ControlledFlight {
+                            flight: &ff,
+                            law,
+                            rocket: self.rocket,
+                            planar: self.model == FlightModel::Planar,
+                        };
+                        let gs: Vec<ControlledEventFn<'_>> = events
+                            .iter()
+                            .map(|e| {
+                                let g = e.g;
+                                Box::new(move |t: f64, y: &ControlledState| g(t, &flight_part(y)))
+                                    as ControlledEventFn<'_>
+                            })
+                            .collect();
+                        let ev: Vec<Event<'_, N_CONTROLLED>> = events
+                            .iter()
+                            .zip(&gs)
+                            .map(|(e, g)| Event {
+                                g: &**g,
+                                direction: e.direction,
+                                terminal: e.terminal,
+                            })
+                            .collect();
+                        let mut obs = |t: f64, y: &ControlledState| observer(t, &flight_part(y));
+                        let out = segmented(
+                            &cf,
+                            settings,
+                            t,
+                            with_gimbal(&y, (0.0, 0.0)),
+                            t_to,
+                            knots,
+                            &ev,
+                            &mut obs,
+                        )
+                        .map_err(fail("free flight under thrust-vector control"))?;
+                        steps += out.steps;
+                        evals += out.rhs_evals;
+                        y = flight_part(&out.y);
+                        t = out.t;
+                        out.event
+                    }
+                    _ => {
+                        let out =
+                            segmented(&ff, settings, t, y, t_to, knots, events, &mut observer)
+                                .map_err(fail("free flight"))?;
+                        steps += out.steps;
+                        evals += out.rhs_evals;
+                        y = out.y;
+                        t = out.t;
+                        out.event
+                    }
+                };
+                if event.is_some() {
+                    ended = true;
+                    break;
+                }
+            }
+            if !ended {
                 burnout_state = Some((t, y));
             }
         }
@@ -183,7 +259,7 @@ impl FlightPlan<'_> {
                     &Vector3::new(y[3], y[4], y[5]),
                 )
             };
-            let mut to_apogee: Vec<Event<'_, 14>> = events
+            let mut to_apogee: Vec<Event<'_, N_FLIGHT>> = events
                 .iter()
                 .map(|e| Event {
                     g: e.g,

@@ -161,7 +161,12 @@ impl FreeFlight<'_> {
     /// the plane's centre line, zero for one rocket on the plane of fire). Thrust, air forces
     /// and moments are the 6-DOF model's, of which the out-of-plane parts are zero for the
     /// in-plane inputs the problem check admits (`model = "3dof"`).
-    fn planar(&self, t: f64, y: &FlightState) -> FlightState {
+    fn planar(
+        &self,
+        t: f64,
+        y: &FlightState,
+        gimbal: Option<(f64, f64, f64)>,
+    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let rb = n_rotation(y);
@@ -175,7 +180,13 @@ impl FreeFlight<'_> {
         let v_air_body = rb.transpose() * (v - self.env.wind_mps);
         let (air, ambient) = self.env.air_and_ambient_at(&r);
         let ambient = self.rocket.needs_ambient().then_some(ambient);
-        let thrust = self.rocket.thrust_wrench_at(&ms, ambient);
+        let thrust = match gimbal {
+            None => self.rocket.thrust_wrench_at(&ms, ambient),
+            // Pitch only: the plane has no yaw.
+            Some((dp, _, x)) => self
+                .rocket
+                .thrust_wrench_gimballed(&ms, ambient, dp, 0.0, x),
+        };
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let jet = self.rocket.jet_damping_moment(&ms, &omega_b);
         let force_body = Vector3::new(
@@ -197,7 +208,7 @@ impl FreeFlight<'_> {
         d[8] = qd.j;
         d[9] = qd.k;
         d[12] = q_dot;
-        d
+        (d, force_body / ms.mass, Vector3::new(0.0, q_dot, 0.0))
     }
 
     #[inline]
@@ -206,8 +217,34 @@ impl FreeFlight<'_> {
             return self.under_canopy(t, y, cds);
         }
         if self.model == FlightModel::Planar {
-            return self.planar(t, y);
+            return self.planar(t, y, None).0;
         }
+        self.six_dof(t, y, None).0
+    }
+
+    /// The derivative with the nozzle gimballed by `gimbal` = (δ_p, δ_y, gimbal station from
+    /// the nose) ([`Rocket::thrust_wrench_gimballed`]), and the specific force (thrust and air
+    /// forces over mass) and angular acceleration, body axes, that an accelerometer and a
+    /// rate gyro on the body see.
+    pub fn gimballed(
+        &self,
+        t: f64,
+        y: &FlightState,
+        gimbal: (f64, f64, f64),
+    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
+        match self.model {
+            FlightModel::Planar => self.planar(t, y, Some(gimbal)),
+            FlightModel::SixDof => self.six_dof(t, y, Some(gimbal)),
+        }
+    }
+
+    #[inline(always)]
+    fn six_dof(
+        &self,
+        t: f64,
+        y: &FlightState,
+        gimbal: Option<(f64, f64, f64)>,
+    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let rn = n_rotation(y);
@@ -223,7 +260,10 @@ impl FreeFlight<'_> {
         let v_air_body = rb.transpose() * (v - self.env.wind_mps);
         let (air, ambient) = self.env.air_and_ambient_at(&r);
         let ambient = self.rocket.needs_ambient().then_some(ambient);
-        let thrust = self.rocket.thrust_wrench_at(&ms, ambient);
+        let thrust = match gimbal {
+            None => self.rocket.thrust_wrench_at(&ms, ambient),
+            Some((dp, dy, x)) => self.rocket.thrust_wrench_gimballed(&ms, ambient, dp, dy, x),
+        };
         let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
         let force_body = thrust.force + aero.force;
         let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);
@@ -283,7 +323,7 @@ impl FreeFlight<'_> {
         d[9] = qd.k;
         d[10] = omega_n.x;
         d.fixed_rows_mut::<3>(11).copy_from(&omega_dot);
-        d
+        (d, force_body / ms.mass, rx.transpose() * omega_dot)
     }
 }
 

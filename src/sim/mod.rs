@@ -15,6 +15,7 @@ pub(crate) mod record;
 pub(crate) mod ripple;
 pub(crate) mod simulator;
 pub(crate) mod strip;
+pub mod tvc;
 
 use serde::Serialize;
 

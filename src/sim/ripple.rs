@@ -301,6 +301,7 @@ impl<'a> RippleRun<'a> {
             env: &s.env,
             integrator: &s.integrator,
             model: s.model,
+            tvc: self.sim.tvc.as_deref(),
             azimuth_rad: s.launch.azimuth_rad,
             end: s.end,
             max_time_s: s.max_time_s,

@@ -1,12 +1,15 @@
 //! A scenario ready to fly: its rail resolved once, its exhaust impingement tabulated once, and
 //! the chains its rounds fly on.
 
+use std::sync::Arc;
+
 use nalgebra::Vector3;
 
 use super::chain::{Chain, ChainDynamics, ChainState, MAX_JOINTS};
 use super::contact::ContactRun;
 use super::impingement::Exhaust;
 use super::rail::ResolvedRail;
+use super::tvc::TvcLaw;
 use super::{Phase, SimError};
 use crate::model::launcher::Property;
 use crate::model::rocket::Rocket;
@@ -19,6 +22,8 @@ pub struct Simulator {
     pub(crate) scenario: Scenario,
     pub(crate) rail: ResolvedRail,
     pub(crate) exhaust: Option<Exhaust>,
+    /// The thrust-vector control law, from the nominal flight (`None`: no controller).
+    pub(crate) tvc: Option<Arc<TvcLaw>>,
 }
 
 impl Simulator {
@@ -40,6 +45,7 @@ impl Simulator {
             scenario: reference,
             rail: ResolvedRail::with_lead(&scenario.rail, 0.0),
             exhaust: None,
+            tvc: None,
         };
         let rail = ResolvedRail::resolve(&scenario.rail, &mut |trial| {
             probe.rail = trial;
@@ -58,11 +64,35 @@ impl Simulator {
             }
             None => None,
         };
-        Ok(Simulator {
+        let mut sim = Simulator {
             scenario,
             rail,
             exhaust,
-        })
+            tvc: None,
+        };
+        if let Some(tvc) = sim.scenario.rocket.tvc.clone() {
+            // The reference: the nominal flight with the gimbal centred (`sim::tvc`), to the
+            // end of the feedback window, sampled at least every 0.05 s (the reference is
+            // interpolated linearly between the samples).
+            let mut scenario = sim.scenario.nominal();
+            scenario.end = crate::model::scenario::EndCondition::Time {
+                t_s: tvc.off_s + 1.0,
+            };
+            scenario.integrator.tolerances.h_max = scenario.integrator.tolerances.h_max.min(0.05);
+            let reference = sim.with_scenario(scenario).run(true)?;
+            sim.tvc = Some(Arc::new(TvcLaw::from_nominal(
+                &sim.scenario.rocket,
+                &tvc,
+                &sim.scenario.env,
+                &reference.samples,
+            )?));
+        }
+        Ok(sim)
+    }
+
+    /// The thrust-vector control law (a rocket with `[rocket.tvc]`).
+    pub fn tvc_law(&self) -> Option<&TvcLaw> {
+        self.tvc.as_deref()
     }
 
     pub fn scenario(&self) -> &Scenario {
@@ -83,6 +113,7 @@ impl Simulator {
             scenario,
             rail: self.rail,
             exhaust: self.exhaust.clone(),
+            tvc: self.tvc.clone(),
         }
     }
 

@@ -55,6 +55,7 @@ pub fn vacuum_rocket(
         parachute: None,
         staging: None,
         mass_history: None,
+        tvc: None,
     }
 }
 

@@ -10,6 +10,7 @@ use crate::model::imperfection::Imperfection;
 use crate::model::rocket::{Burn, MassHistory, Parachute, PressureThrust, Rocket};
 use crate::model::stage::{Stage, Staging};
 use crate::model::thrust::{parse_eng, ThrustCurve};
+use crate::model::tvc::{GainSchedule, Tvc};
 use crate::model::ModelError;
 use crate::numerics::table::Table1;
 use crate::problem::check::{
@@ -47,6 +48,44 @@ pub struct RawRocket {
     /// `[rocket.mass_history]`: the centre of mass and moments of inertia against time.
     #[serde(default)]
     pub mass_history: Option<RawMassHistory>,
+    /// `[rocket.tvc]`: a thrust-vector controller.
+    #[serde(default)]
+    pub tvc: Option<RawTvc>,
+}
+
+/// `rocket.tvc.schedule`.
+#[derive(Deserialize, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RawSchedule {
+    Frozen,
+    #[default]
+    Scheduled,
+}
+
+/// `[rocket.tvc]`.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawTvc {
+    pub gimbal_from_nose_m: f64,
+    pub accelerometer_from_nose_m: f64,
+    pub servo_time_constant_s: f64,
+    pub max_angle_deg: f64,
+    pub max_rate_deg_s: f64,
+    pub on_s: f64,
+    pub off_s: f64,
+    #[serde(default = "seed_q")]
+    pub q_weights: [f64; 3],
+    #[serde(default = "one")]
+    pub r_weight: f64,
+    #[serde(default)]
+    pub schedule: RawSchedule,
+    #[serde(default = "one")]
+    pub schedule_step_s: f64,
+}
+
+/// Radulescu 2016 §9: Q = diag(0.01, 0.1, 0.1).
+fn seed_q() -> [f64; 3] {
+    [0.01, 0.1, 0.1]
 }
 
 /// `[[rocket.stages]]`: one stage.
@@ -423,14 +462,16 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             .map(|h| mass_history(h, r.length_m))
             .transpose(),
     );
+    let tvc = errs.take(r.tvc.map(|t| tvc(t, r.length_m)).transpose());
     let aero = errs.take(length_ok.and_then(|l| aero(r.aero, l, "rocket.aero")));
-    let all = (|| Some((body?, motor?, aero?, parachute?, history?)))();
+    let all = (|| Some((body?, motor?, aero?, parachute?, history?, tvc?)))();
     let (
         (m0, mb, ix0, ixb, it0, itb, length, cg0, cgb, tp, nozzle),
         motor,
         aero,
         parachute,
         history,
+        tvc,
     ) = errs.finish(all)?;
     let staged = matches!(motor, Motor::Staged(_));
     let (thrust, pressure_thrust, staging) = match motor {
@@ -493,6 +534,27 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             ));
         }
     }
+    if let Some(t) = &tvc {
+        let aft = match &history {
+            Some(h) => h
+                .cg_from_nose_m
+                .ys()
+                .iter()
+                .copied()
+                .fold(f64::MIN, f64::max),
+            None => cg0.max(cgb),
+        };
+        if t.gimbal_from_nose_m <= aft {
+            return Err(ProblemError::field(
+                "rocket.tvc.gimbal_from_nose_m",
+                format!(
+                    "is {} m, not aft of the CG (up to {} m from the nose): the gimbal's thrust must act aft of the CG to steer",
+                    num(t.gimbal_from_nose_m),
+                    num(aft)
+                ),
+            ));
+        }
+    }
     // At most 10⁴ g on the ignition mass (a gun-launched round sees some 10⁴ g; a rocket
     // motor 10² g): beyond, the flight cannot be integrated.
     let max_thrust = 1e4 * STANDARD_GRAVITY * m0;
@@ -537,6 +599,7 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
         parachute,
         staging: staging.map(Box::new),
         mass_history: history.map(Box::new),
+        tvc: tvc.map(Box::new),
         aero: Aerodynamics::Tabulated(aero),
         imperfection,
         jet_damping: r.jet_damping,
@@ -708,6 +771,101 @@ fn stack_order(stages: &[Stage]) -> R<()> {
         }
     }
     Ok(())
+}
+
+/// `[rocket.tvc]`.
+fn tvc(t: RawTvc, length: f64) -> R<Tvc> {
+    let p = "rocket.tvc";
+    let mut errs = Errors::default();
+    let l = length.max(0.0);
+    let gimbal = errs.take(check(
+        &format!("{p}.gimbal_from_nose_m"),
+        t.gimbal_from_nose_m,
+        closed(0.0, 2.0 * l),
+    ));
+    let acc = errs.take(check_rel(
+        &format!("{p}.accelerometer_from_nose_m"),
+        t.accelerometer_from_nose_m,
+        closed(0.0, l),
+        "the accelerometer must lie within rocket.length_m of the nose",
+    ));
+    let tau = errs.take(check(
+        &format!("{p}.servo_time_constant_s"),
+        t.servo_time_constant_s,
+        closed(1e-4, 10.0),
+    ));
+    let angle = errs.take(check(
+        &format!("{p}.max_angle_deg"),
+        t.max_angle_deg,
+        Range {
+            lo: 0.0,
+            hi: 30.0,
+            open_lo: true,
+            open_hi: false,
+        },
+    ));
+    let rate = errs.take(check(
+        &format!("{p}.max_rate_deg_s"),
+        t.max_rate_deg_s,
+        open_positive(1e4),
+    ));
+    let on = errs.take(check(&format!("{p}.on_s"), t.on_s, closed(0.0, 1e4)));
+    let off = errs.take(check(&format!("{p}.off_s"), t.off_s, closed(0.0, 1e4)));
+    let mut q = [0.0; 3];
+    for (i, v) in t.q_weights.iter().enumerate() {
+        if let Some(v) = errs.take(check(&format!("{p}.q_weights[{i}]"), *v, closed(0.0, 1e6))) {
+            q[i] = v;
+        }
+    }
+    let r = errs.take(check(
+        &format!("{p}.r_weight"),
+        t.r_weight,
+        Range {
+            lo: 1e-6,
+            hi: 1e6,
+            open_lo: false,
+            open_hi: false,
+        },
+    ));
+    let step = errs.take(check(
+        &format!("{p}.schedule_step_s"),
+        t.schedule_step_s,
+        closed(0.01, 100.0),
+    ));
+    let all = (|| Some((gimbal?, acc?, tau?, angle?, rate?, on?, off?, r?, step?)))();
+    let (gimbal, acc, tau, angle, rate, on, off, r, step) = errs.finish(all)?;
+    if off <= on {
+        return Err(ProblemError::field(
+            &format!("{p}.off_s"),
+            format!(
+                "is {} s, not after {p}.on_s = {} s (the feedback window)",
+                num(off),
+                num(on)
+            ),
+        ));
+    }
+    if q.iter().all(|v| *v == 0.0) {
+        return Err(ProblemError::field(
+            &format!("{p}.q_weights"),
+            "are all zero: the regulator would weigh no error (give a positive weight to α, θ or q)",
+        ));
+    }
+    Ok(Tvc {
+        gimbal_from_nose_m: gimbal,
+        accelerometer_from_nose_m: acc,
+        servo_time_constant_s: tau,
+        max_angle_rad: angle.to_radians(),
+        max_rate_radps: rate.to_radians(),
+        on_s: on,
+        off_s: off,
+        q_weights: q,
+        r_weight: r,
+        schedule: match t.schedule {
+            RawSchedule::Frozen => GainSchedule::Frozen,
+            RawSchedule::Scheduled => GainSchedule::Scheduled,
+        },
+        schedule_step_s: step,
+    })
 }
 
 /// `[rocket.mass_history]`.
