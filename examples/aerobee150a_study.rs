@@ -10,6 +10,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use launchopt::analysis::montecarlo::MonteCarlo;
 use launchopt::model::pitch_control::PitchPoint;
 use launchopt::problem::ProblemDoc;
 use launchopt::report::atomic;
@@ -22,6 +23,9 @@ const P88: &str = "problems/aerobee150a_88deg.toml";
 const P80: &str = "problems/aerobee150a_80deg.toml";
 const P70: &str = "problems/aerobee150a_70deg.toml";
 const NASA: &str = "tests/data/aerobee150a_nasa.toml";
+const TVC: &str = "problems/aerobee150a_tvc.toml";
+const MC: &str = "problems/aerobee150a_85deg_montecarlo.toml";
+const MC_TVC: &str = "problems/aerobee150a_85deg_montecarlo_tvc.toml";
 const OUT_DIR: &str = "reports/aerobee150a";
 const G0: f64 = 9.80665;
 /// Payload masses of the seed's three NASA acceleration curves (100, 200, 300 lb), kg.
@@ -553,6 +557,59 @@ fn run() -> Res<()> {
         fmt(&[l.k[(0, 0)], l.k[(0, 1)], l.k[(0, 2)]]),
         fmt(&closed)
     );
+    let k = [l.k[(0, 0)], l.k[(0, 1)], l.k[(0, 2)]];
+    let tau = 1.0 / 21.75;
+    let db = |g: Option<f64>| {
+        g.map_or("none".to_string(), |g| {
+            format!("{:+.1} dB", 20.0 * g.log10())
+        })
+    };
+    let (lo, hi) = point.gain_margins(&k, tau);
+    let (lo0, hi0) = point.gain_margins(&k, 1e-4);
+    let pm = |t: f64| {
+        point
+            .phase_margin(&k, t)
+            .map_or("no crossover".to_string(), |(pm, w)| {
+                format!("{pm:.1}° at {w:.2} rad/s")
+            })
+    };
+    let step = point.step_response(&k, tau, 0.001, 300.0);
+    let m = step_metrics(&step);
+    let _ = writeln!(
+        md,
+        "Margins and step response of the regulated loop, the servo's pole at the seed's 21.75 1/s (τ = 46 ms; an ideal servo beside it):\n\n| | with the servo | ideal servo |\n|---|---|---|\n| gain margins (down, up) | {}, {} | {}, {} |\n| phase margin | {} | {} |\n\nStep of the pitch reference: θ rises 10→90 % of its final {:.4} in {:.3} s, overshoots by {:.1} %, and stays within 2 % after {:.2} s (the slow closed-loop pole, −0.021 1/s, is the flight-path mode the weights leave almost free: Q weighs θ at 0.1).\n",
+        db(lo),
+        db(hi),
+        db(lo0),
+        db(hi0),
+        pm(tau),
+        pm(1e-4),
+        m.0,
+        m.1,
+        m.2,
+        m.3
+    );
+    out.figure(
+        "step_response.svg",
+        "Step response of the pitch loop at the seed's design point, with the servo",
+        &Chart {
+            title: "Pitch loop at max q: unit step of the pitch reference".into(),
+            x_label: "time (s)".into(),
+            y_label: "θ (per unit step)".into(),
+            series: vec![Series {
+                name: "θ".into(),
+                points: step
+                    .iter()
+                    .copied()
+                    .step_by(50)
+                    .filter(|p| p.0 <= 60.0)
+                    .collect(),
+            }],
+            ..Chart::default()
+        },
+    )?;
+    controller_in_the_loop(&mut out)?;
+    montecarlo(&mut out)?;
     let dir = Path::new(OUT_DIR);
     let created = atomic::create_dirs(dir).map_err(|e| e.to_string())?;
     out.files
@@ -566,6 +623,211 @@ fn run() -> Res<()> {
         out.files.len() - 1
     );
     Ok(())
+}
+
+/// (final value, 10–90 % rise time, overshoot %, 2 % settling time) of a step response.
+fn step_metrics(r: &[(f64, f64)]) -> (f64, f64, f64, f64) {
+    let fin = r.last().map_or(0.0, |p| p.1);
+    let when = |f: f64| r.iter().find(|p| p.1 >= f * fin).map_or(f64::NAN, |p| p.0);
+    let peak = r.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+    let settle = r
+        .iter()
+        .rev()
+        .find(|p| (p.1 - fin).abs() > 0.02 * fin.abs())
+        .map_or(0.0, |p| p.0);
+    (
+        fin,
+        when(0.9) - when(0.1),
+        100.0 * (peak - fin) / fin,
+        settle,
+    )
+}
+
+/// This program's law along the nominal 88° flight, and what it does to a misaligned rocket.
+fn controller_in_the_loop(out: &mut Out) -> Res<()> {
+    let load = |edits: &[(&str, f64)], path: &str| -> Res<Simulator> {
+        let mut d = ProblemDoc::load(Path::new(path)).map_err(|e| e.to_string())?;
+        for (k, v) in edits {
+            d.set(k, *v).map_err(|e| e.to_string())?;
+        }
+        Simulator::new(d.validate().map_err(|e| e.to_string())?.scenario).map_err(|e| e.to_string())
+    };
+    let sim = load(&[], TVC)?;
+    let law = sim.tvc_law().ok_or("no law")?;
+    let md = &mut out.md;
+    let _ = writeln!(
+        md,
+        "## The controller in the loop (`problems/aerobee150a_tvc.toml`)\n\nThis program's plant along its own nominal 88° flight (`sim::tvc`): Z_α = −q̄ S C_Nα from the problem's aerodynamics, M_α = (x_cp − x_cg) Z_α — negative, the finned rocket is statically stable, where the seed's M_α uses the CP station from the nose and comes out positive (unstable) — and the same weights. Every fifth design point of the schedule (one a second, 5–50 s):\n\n| t (s) | q̄ (kPa) | U (m/s) | Z_α (N/rad) | M_α (N·m/rad) | K | closed-loop poles (1/s) |\n|---|---|---|---|---|---|---|"
+    );
+    for d in law.design.iter().step_by(5) {
+        let p = &d.plant;
+        let poles: Vec<String> = d
+            .poles
+            .iter()
+            .map(|(re, im)| {
+                if im.abs() > 1e-9 {
+                    format!("{re:.3}{im:+.3}i")
+                } else {
+                    format!("{re:.3}")
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {:.0} | {:.1} | {:.0} | {:.0} | {:.0} | {:.4}, {:.4}, {:.4} | {} |",
+            d.t_s,
+            d.dynamic_pressure_pa / 1e3,
+            p.speed_mps,
+            p.z_alpha_n_per_rad,
+            p.m_alpha_nm_per_rad,
+            d.gain[0],
+            d.gain[1],
+            d.gain[2],
+            poles.join(", ")
+        );
+    }
+    let nominal = load(&[], P88)?
+        .run(false)
+        .map_err(|e| e.to_string())?
+        .summary;
+    let bent = [
+        ("imperfections.thrust_misalignment_y_rad", 0.001),
+        ("imperfections.thrust_misalignment_z_rad", 0.001),
+    ];
+    let free = load(&bent, P88)?
+        .run(false)
+        .map_err(|e| e.to_string())?
+        .summary;
+    let held = load(&bent, TVC)?
+        .run(false)
+        .map_err(|e| e.to_string())?
+        .summary;
+    let held_nominal = sim.run(false).map_err(|e| e.to_string())?.summary;
+    let miss = |s: &Summary| (s.end.x_m - nominal.end.x_m).hypot(s.end.y_m - nominal.end.y_m);
+    let _ = writeln!(
+        md,
+        "\nWith 1 mrad of thrust misalignment in both planes the uncontrolled rocket lands {:.1} km from the nominal impact point, the controlled one {:.2} km (apogee {:.1} and {:.1} km against {:.1} km); without imperfections the regulator moves the impact by {:.1} m (it trims the nominal flight's small angle of attack).\n",
+        miss(&free) / 1e3,
+        miss(&held) / 1e3,
+        free.flight.apogee.map_or(f64::NAN, |a| a.altitude_m) / 1e3,
+        held.flight.apogee.map_or(f64::NAN, |a| a.altitude_m) / 1e3,
+        nominal.flight.apogee.map_or(f64::NAN, |a| a.altitude_m) / 1e3,
+        miss(&held_nominal)
+    );
+    Ok(())
+}
+
+/// One Monte Carlo: the burnout flight-path angle, heading and speed, and the impact point of
+/// each sample.
+struct McSide {
+    gamma_deg: Vec<f64>,
+    heading_deg: Vec<f64>,
+    speed: Vec<f64>,
+    impact: Vec<(f64, f64)>,
+}
+
+fn mc_side(path: &str) -> Res<McSide> {
+    let doc = ProblemDoc::load(Path::new(path)).map_err(|e| e.to_string())?;
+    let mc = MonteCarlo::new(&doc).map_err(|e| e.to_string())?;
+    let n = mc.spec().samples;
+    let mut side = McSide {
+        gamma_deg: Vec::new(),
+        heading_deg: Vec::new(),
+        speed: Vec::new(),
+        impact: Vec::new(),
+    };
+    for i in 0..n {
+        let draw = mc.draw(i);
+        let s = mc
+            .simulator(&draw)
+            .and_then(|s| s.run(false).map_err(Into::into))
+            .map_err(|e| format!("{path}: sample {i}: {e}"))?
+            .summary;
+        side.gamma_deg.push(s.burnout.gamma_rad.to_degrees());
+        side.heading_deg.push(s.burnout.psi_w_rad.to_degrees());
+        side.speed.push(s.burnout.speed_mps);
+        side.impact
+            .push((s.ground_range_m.unwrap_or(s.end.x_m), s.end.y_m));
+    }
+    Ok(side)
+}
+
+fn sigma(v: &[f64]) -> f64 {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// The circular error probable about the mean point: the median radial miss.
+fn cep(p: &[(f64, f64)]) -> f64 {
+    let (mx, my) = (
+        mean(&p.iter().map(|q| q.0).collect::<Vec<_>>()),
+        mean(&p.iter().map(|q| q.1).collect::<Vec<_>>()),
+    );
+    let mut r: Vec<f64> = p.iter().map(|q| (q.0 - mx).hypot(q.1 - my)).collect();
+    r.sort_by(f64::total_cmp);
+    let n = r.len();
+    if n % 2 == 1 {
+        r[n / 2]
+    } else {
+        0.5 * (r[n / 2 - 1] + r[n / 2])
+    }
+}
+
+fn montecarlo(out: &mut Out) -> Res<()> {
+    let free = mc_side(MC)?;
+    let held = mc_side(MC_TVC)?;
+    let n = free.speed.len();
+    let md = &mut out.md;
+    let _ = writeln!(
+        md,
+        "## Dispersion at 85°, with and without the controller\n\nTable 1 quotes the vehicle's dispersion at 85°: pitch and yaw flight-path angle ±2°, velocity ±1 %. `problems/aerobee150a_85deg_montecarlo.toml` reads them as 3σ bounds at burnout and draws laying errors in elevation and azimuth and the lot's total impulse to give them; `…_tvc.toml` flies the same {n} draws (common random numbers) with the regulator. Both land with the parachute (opened at apogee).\n\n| | seed, Table 1 | without control (3σ) | with control (3σ) |\n|---|---|---|---|\n| burnout flight-path angle (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout heading (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout speed (%) | ±1 | ±{:.2} | ±{:.2} |\n",
+        3.0 * sigma(&free.gamma_deg),
+        3.0 * sigma(&held.gamma_deg),
+        3.0 * sigma(&free.heading_deg),
+        3.0 * sigma(&held.heading_deg),
+        300.0 * sigma(&free.speed) / mean(&free.speed),
+        300.0 * sigma(&held.speed) / mean(&held.speed),
+    );
+    let col = |p: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| p.iter().map(f).collect::<Vec<_>>();
+    let _ = writeln!(
+        md,
+        "Impact (ground range along the great circle, and cross range):\n\n| | without control | with control | ratio |\n|---|---|---|---|\n| mean ground range (km) | {:.2} | {:.2} | |\n| σ range (km) | {:.3} | {:.3} | {:.3} |\n| σ cross range (km) | {:.3} | {:.3} | {:.3} |\n| CEP about the mean point (km) | {:.3} | {:.3} | {:.3} |\n\nThe regulator pulls the laying errors' attitude back to the nominal flight's from 5 s on, so most of the flight-path error never builds up; what is left in range is mostly the impulse's, which attitude control cannot take out. `launchopt montecarlo` on either problem gives the same pattern with its bootstrap intervals.\n",
+        mean(&col(&free.impact, |p| p.0)) / 1e3,
+        mean(&col(&held.impact, |p| p.0)) / 1e3,
+        sigma(&col(&free.impact, |p| p.0)) / 1e3,
+        sigma(&col(&held.impact, |p| p.0)) / 1e3,
+        sigma(&col(&held.impact, |p| p.0)) / sigma(&col(&free.impact, |p| p.0)),
+        sigma(&col(&free.impact, |p| p.1)) / 1e3,
+        sigma(&col(&held.impact, |p| p.1)) / 1e3,
+        sigma(&col(&held.impact, |p| p.1)) / sigma(&col(&free.impact, |p| p.1)),
+        cep(&free.impact) / 1e3,
+        cep(&held.impact) / 1e3,
+        cep(&held.impact) / cep(&free.impact),
+    );
+    let mut c = Chart {
+        title: "Aerobee 150A at 85°: impact points of the same draws".into(),
+        x_label: "ground range (km)".into(),
+        y_label: "cross range (km)".into(),
+        ..Chart::default()
+    };
+    c.markers.push(Series {
+        name: "without control".into(),
+        points: free.impact.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
+    });
+    c.markers.push(Series {
+        name: "with control".into(),
+        points: held.impact.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
+    });
+    out.figure(
+        "dispersion_85deg.svg",
+        "Impact points at 85° with and without the thrust-vector controller (same draws)",
+        &c,
+    )
 }
 
 /// The table impulse of stage `i` of the problem at `path`, N·s.

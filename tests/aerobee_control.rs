@@ -86,6 +86,49 @@ fn the_frozen_lqr_reproduces_the_seeds_gain_riccati_solution_and_poles() {
     }
 }
 
+/// LQR robustness (Safonov & Athans 1977): with an ideal servo the state-feedback loop of an
+/// LQR design keeps a phase margin of at least 60°, an infinite upward gain margin and a
+/// downward one to ½ (−6 dB). At the seed's design point with τ = 10⁻⁴ s, and with the seed's
+/// own servo pole (τ = 1/21.75 s), whose lag takes some margin away.
+#[test]
+fn the_lqr_loop_has_the_classical_margins_and_its_step_settles_at_the_dc_gain() {
+    let p = max_q_point();
+    let l = p.lqr([0.01, 0.1, 0.1], 1.0).unwrap();
+    let k = [l.k[(0, 0)], l.k[(0, 1)], l.k[(0, 2)]];
+    let (pm, wc) = p.phase_margin(&k, 1e-4).expect("a crossover");
+    assert!(pm >= 60.0 - 1e-6, "phase margin {pm}° at {wc} rad/s");
+    let (lower, upper) = p.gain_margins(&k, 1e-4);
+    assert!(upper.is_none(), "upper gain margin {upper:?}");
+    assert!(lower.is_some_and(|g| g <= 0.5 + 1e-9), "lower {lower:?}");
+    let (pm_servo, _) = p.phase_margin(&k, 1.0 / 21.75).expect("a crossover");
+    assert!(
+        pm_servo < pm && pm_servo > 30.0,
+        "{pm_servo}° with the servo"
+    );
+    // After 1000 s (21 time constants of the slow −0.0208 1/s pole) the step of the pitch
+    // reference has settled at the loop's DC gain θ_ss = −e_θᵀ M⁻¹ b_r,
+    // here computed from the closed loop's own matrices: ẋ = M x + b_r = 0.
+    let resp = p.step_response(&k, 1.0 / 21.75, 0.01, 1000.0);
+    let last = resp.last().unwrap().1;
+    let a = p.a();
+    let b = p.b();
+    let mut m = nalgebra::DMatrix::zeros(4, 4);
+    m.view_mut((0, 0), (3, 3)).copy_from(&a);
+    m.view_mut((0, 3), (3, 1)).copy_from(&b);
+    for j in 0..3 {
+        m[(3, j)] = -k[j] * 21.75;
+    }
+    m[(3, 3)] = -21.75;
+    let mut br = nalgebra::DMatrix::zeros(4, 1);
+    br[(3, 0)] = k[1] * 21.75;
+    let xss = -(m.lu().solve(&br).unwrap());
+    assert!(
+        (last - xss[(1, 0)]).abs() < 1e-6 * xss[(1, 0)].abs().max(1e-3),
+        "step ends at {last}, DC gain {}",
+        xss[(1, 0)]
+    );
+}
+
 mod in_the_loop {
     //! The thrust-vector controller in the loop (`[rocket.tvc]`, `sim::tvc`).
     use launchopt::problem::ProblemDoc;

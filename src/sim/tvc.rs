@@ -42,6 +42,8 @@ pub type ControlledState = SVector<f64, N_CONTROLLED>;
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignPoint {
     pub t_s: f64,
+    /// The nominal flight's dynamic pressure there, Pa.
+    pub dynamic_pressure_pa: f64,
     pub plant: PitchPoint,
     /// K = (K_α, K_θ, K_q).
     pub gain: [f64; 3],
@@ -190,6 +192,7 @@ impl TvcLaw {
             ];
             design.push(DesignPoint {
                 t_s: t,
+                dynamic_pressure_pa: q,
                 plant,
                 gain: [lqr.k[(0, 0)], lqr.k[(0, 1)], lqr.k[(0, 2)]],
                 poles: lqr.poles.iter().map(|p| (p.re, p.im)).collect(),
