@@ -152,7 +152,7 @@ mod in_the_loop {
 
     /// Without imperfections the regulator has next to nothing to do: it trims the nominal
     /// flight's small angle of attack (under 0.02° in the window), which moves the 59.3 km
-    /// impact by 5.4 m and the apogee by 0.2 m. Bound: 20 m and 1 m.
+    /// impact by 8.2 m and the apogee by 0.2 m. Bound: 20 m and 1 m.
     #[test]
     fn the_nominal_flight_needs_no_control() {
         let plain = fly("problems/aerobee150a_88deg.toml", &[]);
@@ -167,7 +167,7 @@ mod in_the_loop {
     }
 
     /// A 1 mrad thrust misalignment in both planes throws the uncontrolled rocket 230 km off
-    /// its nominal impact point; the regulator (on from 5 s) holds it within 8 km. Bound: the
+    /// its nominal impact point; the regulator (on from 5 s) holds it within 18 km. Bound: the
     /// controlled miss at least 10× smaller. Both the 6-DOF and the 3-DOF flights steer
     /// (the planar one in pitch only).
     #[test]
@@ -199,21 +199,25 @@ mod in_the_loop {
         assert!(free_planar > 10.0 * miss(impact(&planar)));
     }
 
-    /// Every design point of the scheduled law (one a second from 5 s to 50 s) is a stable
-    /// closed loop, and the frozen law has one design point, at the nominal flight's largest
-    /// dynamic pressure in the window.
+    /// Every design point of the scheduled law (one a second from 5 s to 50 s) closes a stable
+    /// loop with its servo (the LQR alone is stable by construction) and keeps a phase margin
+    /// above 30° with the servo's lag; the frozen law has one design point, at the nominal
+    /// flight's largest dynamic pressure in the window.
     #[test]
     fn every_scheduled_design_is_stable_and_the_frozen_one_is_at_max_q() {
         let s = sim("problems/aerobee150a_tvc.toml", &[]);
         let law = s.tvc_law().expect("a law");
         assert_eq!(law.design.len(), 46);
+        let tau = law.tvc.servo_time_constant_s;
         for d in &law.design {
+            let poles = d.plant.servo_loop_poles(&d.gain, tau);
             assert!(
-                d.poles.iter().all(|p| p.0 < 0.0),
-                "t = {}: poles {:?}",
-                d.t_s,
-                d.poles
+                poles.iter().all(|p| p.re < 0.0),
+                "t = {}: poles with the servo {poles:?}",
+                d.t_s
             );
+            let (pm, _) = d.plant.phase_margin(&d.gain, tau).expect("a crossover");
+            assert!(pm > 30.0, "t = {}: phase margin {pm}°", d.t_s);
         }
         let mut doc =
             ProblemDoc::load(std::path::Path::new("problems/aerobee150a_tvc.toml")).unwrap();
@@ -232,6 +236,58 @@ mod in_the_loop {
             (t - max_q_t).abs() < 0.06,
             "frozen design at {t} s, max q at {max_q_t} s"
         );
+    }
+
+    /// An end time inside the burn still flies the controller to it; a schedule whose last
+    /// step lands on the window's end by rounding has one design there; a feedback window on
+    /// the tower is refused, naming the key.
+    #[test]
+    fn the_controller_flies_to_an_early_end_and_odd_schedules() {
+        let bent = [
+            ("imperfections.thrust_misalignment_y_rad", 0.003),
+            ("end.time_s", 40.0),
+        ];
+        let load = |p: &str| ProblemDoc::load(std::path::Path::new(p)).unwrap();
+        let mut free = load("problems/aerobee150a_88deg.toml");
+        let mut held = load("problems/aerobee150a_tvc.toml");
+        for d in [&mut free, &mut held] {
+            d.set_value("end.condition", toml::Value::String("time".into()))
+                .unwrap();
+            for (k, v) in bent {
+                d.set(k, v).unwrap();
+            }
+        }
+        let run = |d: &ProblemDoc| {
+            Simulator::new(d.validate().unwrap().scenario)
+                .unwrap()
+                .run(false)
+                .unwrap()
+                .summary
+        };
+        let (f, h) = (run(&free), run(&held));
+        assert_eq!(h.end.t_s, 40.0);
+        assert!(
+            (f.end.x_m - h.end.x_m).abs() > 100.0,
+            "{} against {}",
+            f.end.x_m,
+            h.end.x_m
+        );
+        let s = sim(
+            "problems/aerobee150a_tvc.toml",
+            &[
+                ("rocket.tvc.off_s", 33.2),
+                ("rocket.tvc.schedule_step_s", 0.3),
+            ],
+        );
+        let times: Vec<f64> = s.tvc_law().unwrap().design.iter().map(|d| d.t_s).collect();
+        assert!(times.windows(2).all(|w| w[1] > w[0]) && *times.last().unwrap() == 33.2);
+        let mut d = load("problems/aerobee150a_tvc.toml");
+        d.set("rocket.tvc.on_s", 0.0).unwrap();
+        d.set("rocket.tvc.off_s", 1.0).unwrap();
+        let err = Simulator::new(d.validate().unwrap().scenario)
+            .expect_err("a window on the tower")
+            .to_string();
+        assert!(err.starts_with("rocket.tvc.off_s"), "{err}");
     }
 
     /// Bad controller input exits 2 naming the field.

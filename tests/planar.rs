@@ -138,6 +138,7 @@ fn out_of_plane_inputs_are_refused_by_name() {
             ("imperfections.thrust_misalignment_z_rad", 0.01),
             ("imperfections.mass_offset_y_m", 0.001),
             ("rail.spin_at_eog_hz", 2.0),
+            ("rail.roll_at_eog_rad", 1.0),
         ],
     );
     d.set_value("environment.earth_rotation", toml::Value::Boolean(true))
@@ -148,6 +149,7 @@ fn out_of_plane_inputs_are_refused_by_name() {
         "imperfections.thrust_misalignment_z_rad",
         "imperfections.mass_offset_y_m",
         "rail.spin_at_eog_hz",
+        "rail.roll_at_eog_rad",
         "environment.earth_rotation",
     ] {
         assert!(err.contains(key), "{key} not in: {err}");

@@ -104,6 +104,12 @@ fn the_rocket_equation_holds_across_stages_and_a_drop_takes_no_momentum() {
     let before = rocket.mass_state(2.5 - 1e-9).mass;
     let after = rocket.mass_state(2.5).mass;
     assert!((before - 120.0).abs() < 1e-9 && (after - 100.0).abs() < 1e-9);
+    // Just before the sustainer's end (4.04 s of its 4.05 s table): 40 kg × 20 120/20 125 burnt.
+    let late = rocket.mass_state(3.0 + 4.04).mass;
+    assert!(
+        (late - (100.0 - 40.0 * 20_120.0 / 20_125.0)).abs() < 1e-9,
+        "{late}"
+    );
     assert_eq!(rocket.mass_state(20.0).mass, 60.0);
     // The summed thrust: both curves on one time base, with the drop as a restart time.
     assert!(rocket.thrust.breakpoints().contains(&2.5));

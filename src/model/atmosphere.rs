@@ -57,6 +57,14 @@ fn speed_of_sound(t: f64) -> f64 {
 }
 
 impl Atmosphere {
+    /// The launch site's altitude above sea level, m (0 for the constant atmosphere).
+    pub fn site_altitude_m(&self) -> f64 {
+        match self {
+            Atmosphere::Constant { .. } => 0.0,
+            Atmosphere::Standard1976 { site_altitude_m } => *site_altitude_m,
+        }
+    }
+
     /// Properties at geometric altitude `h_m` above the launch site.
     pub fn at(&self, h_m: f64) -> Air {
         match *self {

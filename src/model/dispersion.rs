@@ -235,6 +235,10 @@ impl Rocket {
                 }
                 None => r.thrust = self.thrust.scaled(v.impulse_scale, v.burn_time_scale)?,
             }
+            // Tabulated mass properties follow the stretched burn.
+            if let (Some(h), true) = (&self.mass_history, v.burn_time_scale != 1.0) {
+                r.mass_history = Some(Box::new(h.stretched(v.burn_time_scale)?));
+            }
         }
         if v.drag_scale != 1.0 || v.normal_force_scale != 1.0 {
             r.aero = self

@@ -119,14 +119,15 @@ impl Environment {
         self.atmosphere.at(self.altitude(r))
     }
 
-    /// The air at `r` and the ambient conditions a thrust may depend on there.
+    /// The air at `r` and the ambient conditions a thrust may depend on there (the altitude
+    /// above sea level: the site's plus the height above it).
     #[inline]
     pub fn air_and_ambient_at(&self, r: &Vector3<f64>) -> (Air, crate::model::stage::Ambient) {
         let h = self.altitude(r);
         let air = self.atmosphere.at(h);
         let ambient = crate::model::stage::Ambient {
             pressure_pa: air.pressure_pa(),
-            altitude_m: h,
+            altitude_m: h + self.atmosphere.site_altitude_m(),
         };
         (air, ambient)
     }

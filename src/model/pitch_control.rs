@@ -114,6 +114,11 @@ impl PitchPoint {
         (m, input)
     }
 
+    /// The closed-loop poles of the regulated loop with the servo (state α, θ, q, δ).
+    pub fn servo_loop_poles(&self, gain: &[f64; 3], servo_tau_s: f64) -> Vec<Complex<f64>> {
+        eigenvalues(&self.servo_loop(gain, servo_tau_s, 1.0).0)
+    }
+
     /// The gain margins of the regulated loop with the servo: the factors k below and above
     /// 1 by which the gain may be scaled before a closed-loop pole crosses into the right
     /// half-plane (`None`: stable to 10⁻⁶ or to 10⁶), found by bisection on the eigenvalues; an

@@ -64,6 +64,24 @@ pub struct MassHistory {
     pub inertia_axial_kgm2: Table1,
 }
 
+impl MassHistory {
+    /// The same history on a time base stretched by `k` (a burn stretched by `k`).
+    pub fn stretched(&self, k: f64) -> Result<MassHistory, super::ModelError> {
+        let s = |t: &Table1| {
+            Table1::new(
+                "rocket.mass_history",
+                t.xs().iter().map(|x| x * k).collect(),
+                t.ys().to_vec(),
+            )
+        };
+        Ok(MassHistory {
+            cg_from_nose_m: s(&self.cg_from_nose_m)?,
+            inertia_transverse_kgm2: s(&self.inertia_transverse_kgm2)?,
+            inertia_axial_kgm2: s(&self.inertia_axial_kgm2)?,
+        })
+    }
+}
+
 /// A recovery parachute: opened `delay_s` after apogee, it carries the rocket down with drag
 /// ½ ρ V² (C_D S) against the air-relative velocity (Radulescu 2016 §3: the Aerobee's
 /// 105.8 m² "characteristic area drag"). Under the canopy the rocket is a point mass: its own

@@ -43,6 +43,7 @@ pub struct Stage {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ambient {
     pub pressure_pa: f64,
+    /// Altitude above sea level, m.
     pub altitude_m: f64,
 }
 
@@ -186,8 +187,20 @@ impl Staging {
     /// restart times, the burnout time and the peak thrust.
     pub fn combined_curve(&self) -> Result<ThrustCurve, ModelError> {
         let mut knots: Vec<f64> = Vec::new();
+        // A stage's thrust steps at its ignition (from zero to its first value) and after its
+        // table's end (to zero): knots just before the one and just after the other keep the
+        // summed curve's linear interpolation to those steps.
+        let eps = |t: f64| 1e-9 * t.abs().max(1.0);
         for s in &self.stages {
-            knots.extend(s.thrust.breakpoints().iter().map(|x| x + s.ignition_s));
+            let b = s.thrust.breakpoints();
+            knots.extend(b.iter().map(|x| x + s.ignition_s));
+            if s.ignition_s > 0.0 {
+                knots.push(s.ignition_s - eps(s.ignition_s));
+            }
+            if let Some(last) = b.last() {
+                let end = s.ignition_s + last;
+                knots.push(end + eps(end));
+            }
             if let Some(d) = s.drop_s {
                 knots.push(d);
             }
@@ -246,8 +259,11 @@ mod tests {
         assert!((at(3.0).mass_lost_kg - (15.0 + 10.0)).abs() < 1e-12);
         assert_eq!(s.total_mass_loss(), 25.0);
         let c = s.combined_curve().unwrap();
-        assert_eq!(c.breakpoints(), &[0.0, 1.0, 2.0, 3.0]);
+        // The steps at the second stage's ignition and after each table's end are kept.
+        assert!(c.breakpoints().contains(&1.0) && c.breakpoints().contains(&3.0));
         assert_eq!(c.peak(), 2000.0);
+        assert!(c.force(1.0 - 1e-8) < 1000.1 && c.force(1.0) == 2000.0);
+        assert_eq!(c.force(3.0 + 1e-8), 0.0);
     }
 
     /// The altitude factor multiplies the table thrust; the pressure term adds (p_ref − p_a) A_e.

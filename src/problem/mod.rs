@@ -77,6 +77,16 @@ impl ProblemDoc {
         if let Some(toml::Value::String(f)) = self.get_value("rocket.thrust.eng_file") {
             v.push(self.base_dir.join(f));
         }
+        // Each stage's motor file too.
+        if let Some(toml::Value::Array(stages)) = self.get_value("rocket.stages") {
+            for st in stages {
+                if let Some(toml::Value::String(f)) =
+                    st.get("thrust").and_then(|t| t.get("eng_file"))
+                {
+                    v.push(self.base_dir.join(f));
+                }
+            }
+        }
         v
     }
 

@@ -57,6 +57,15 @@ pub(crate) fn check(p: &RawProblem) -> R<()> {
             ));
         }
     }
+    if p.rail.roll_at_eog_rad != 0.0 {
+        errs.push(ProblemError::field(
+            "rail.roll_at_eog_rad",
+            format!(
+                "is {}: model = \"3dof\" turns the body about its y axis, which a roll at end of guidance takes out of the plane; set it to 0, or use model = \"6dof\"",
+                p.rail.roll_at_eog_rad
+            ),
+        ));
+    }
     let yaw = match &p.launcher {
         RawLauncher::Pivot(l) => l.free_axes.contains(&PivotAxisName::Yaw),
         RawLauncher::Vehicle(l) => l.free_axes.contains(&VehicleAxisName::Yaw),

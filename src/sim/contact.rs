@@ -233,6 +233,8 @@ impl ContactRun<'_> {
                 let spin_mass = self.rocket.inertia_axial_kgm2.ignition * lead * lead;
                 let (key, why) = if spin_mass > self.rocket.mass_kg.ignition {
                     ("rail.twist_m_per_rev", "spinning the rocket up on the helical rail takes more of its thrust than moving it along (a longer twist, or more thrust)")
+                } else if self.rocket.staging.is_some() {
+                    ("rocket.stages", "its stages' thrust is spent before it clears the rail against its mass and weight (more thrust or impulse, a lighter rocket, or a lower launch.elevation_deg)")
                 } else {
                     ("rocket.thrust.force_n", "its thrust is spent before it clears the rail against its mass and weight (more thrust or impulse, a lighter rocket, or a lower launch.elevation_deg)")
                 };

@@ -168,22 +168,23 @@ impl FlightPlan<'_> {
         let t_flight = t;
         let mut burnout_state = None;
         let mut ended = ended_in_tube;
-        if !ended && t_bo > t && t_bo < end_time {
+        if !ended && t_bo > t && (t_bo < end_time || self.tvc.is_some()) {
             // The burn, with the controller in the loop over its feedback window (the gimbal
-            // centred outside it).
+            // centred outside it), to burnout or to an earlier end time.
+            let t_stop = t_bo.min(end_time);
             let mut legs: Vec<(f64, bool)> = Vec::new();
             match self.tvc {
-                Some(law) if law.tvc.off_s > t && law.tvc.on_s < t_bo => {
-                    let (on, off) = (law.tvc.on_s.max(t), law.tvc.off_s.min(t_bo));
+                Some(law) if law.tvc.off_s > t && law.tvc.on_s < t_stop => {
+                    let (on, off) = (law.tvc.on_s.max(t), law.tvc.off_s.min(t_stop));
                     if on > t {
                         legs.push((on, false));
                     }
                     legs.push((off, true));
-                    if off < t_bo {
-                        legs.push((t_bo, false));
+                    if off < t_stop {
+                        legs.push((t_stop, false));
                     }
                 }
-                _ => legs.push((t_bo, false)),
+                _ => legs.push((t_stop, false)),
             }
             for (t_to, controlled) in legs {
                 let event = match (controlled, self.tvc) {
@@ -246,7 +247,15 @@ impl FlightPlan<'_> {
                 }
             }
             if !ended {
-                burnout_state = Some((t, y));
+                if t_stop < t_bo {
+                    // The end time came first.
+                    if !matches!(self.end, EndCondition::Time { .. }) {
+                        return Err(SimError::EndNotReached(self.max_time_s));
+                    }
+                    ended = true;
+                } else {
+                    burnout_state = Some((t, y));
+                }
             }
         }
         // A recovery parachute: coast to apogee (the climb rate falls through zero) and on for

@@ -79,7 +79,22 @@ impl Simulator {
                 t_s: tvc.off_s + 1.0,
             };
             scenario.integrator.tolerances.h_max = scenario.integrator.tolerances.h_max.min(0.05);
-            let reference = sim.with_scenario(scenario).run(true)?;
+            let window = |eog_s: f64| {
+                SimError::Input {
+                key: "rocket.tvc.off_s",
+                message: format!(
+                    "{} s is not after the end of guidance at {eog_s:.4} s: the feedback window must reach free flight",
+                    tvc.off_s
+                ),
+            }
+            };
+            let reference = match sim.with_scenario(scenario).run(true) {
+                Err(SimError::EndBeforeEog { eog_s, .. }) => return Err(window(eog_s)),
+                r => r?,
+            };
+            if tvc.off_s <= reference.summary.eog.t_s {
+                return Err(window(reference.summary.eog.t_s));
+            }
             sim.tvc = Some(Arc::new(TvcLaw::from_nominal(
                 &sim.scenario.rocket,
                 &tvc,

@@ -18,6 +18,9 @@
 //!   c_α = Z_α/m − l_s M_α/J,  c_q = −l_s M_q/J,  c_δ = T/m − l_s T ε/J,
 //! which the controller inverts for α with the design point's coefficients (the seed's output
 //! feedback, appendix code `C = [1 0; −M_q x_n/J  Z_α/m − M_α x_n/J]`, `D = T(x_n ε/J − 1/m)`).
+//! Where |c_α| falls below a quarter of |Z_α/m| (the sensor near the normal force's centre of
+//! percussion: on the Aerobee at 2.2 m, around 12 s and 25 s) the reading says little about α
+//! and the K_α term is left out (α̂ = 0) rather than amplified.
 //! The servo is first order with rate and angle limits ([`Tvc::servo_rate`]).
 
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -49,8 +52,8 @@ pub struct DesignPoint {
     pub gain: [f64; 3],
     /// The closed-loop poles (real, imaginary), 1/s.
     pub poles: Vec<(f64, f64)>,
-    /// The accelerometer's (c_α, c_q, c_δ).
-    pub sensor: [f64; 3],
+    /// The accelerometer's (c_α, c_q, c_δ) and the floor of |c_α| for the α estimate.
+    pub sensor: [f64; 4],
 }
 
 /// The control law of one rocket along its nominal flight.
@@ -59,9 +62,10 @@ pub struct TvcLaw {
     pub tvc: Tvc,
     /// The reference attitude (3-2-1 Euler angles) and body rates q, r of the nominal flight.
     reference: [Table1; 5],
-    /// The gains and the accelerometer's coefficients against time.
+    /// The gains and the accelerometer's coefficients (c_α, c_q, c_δ, and the floor of |c_α|
+    /// below which α is not estimated) against time.
     gains: [Table1; 3],
-    sensor: [Table1; 3],
+    sensor: [Table1; 4],
     pub design: Vec<DesignPoint>,
 }
 
@@ -136,9 +140,12 @@ impl TvcLaw {
             }
             GainSchedule::Scheduled => {
                 let n = ((off - on) / tvc.schedule_step_s).ceil().max(1.0) as usize;
-                (0..=n)
+                let mut v: Vec<f64> = (0..=n)
                     .map(|k| (on + k as f64 * tvc.schedule_step_s).min(off))
-                    .collect()
+                    .collect();
+                // The last step may land on `off` by rounding: one design per time.
+                v.dedup_by(|b, a| *b <= *a);
+                v
             }
         };
         let mut design = Vec::new();
@@ -177,18 +184,33 @@ impl TvcLaw {
             };
             let lqr = plant
                 .lqr(tvc.q_weights, tvc.r_weight)
-                .map_err(|e| SimError::Input {
-                    key: "rocket.tvc.off_s",
-                    message: format!(
-                        "no regulator at t = {t} s of the nominal flight (thrust {thrust} N): {e}; the feedback window must lie within the burn"
-                    ),
+                .map_err(|e| {
+                    if thrust > 0.0 {
+                        SimError::Input {
+                            key: "rocket.tvc.q_weights",
+                            message: format!(
+                                "no stabilising regulator at t = {t} s of the nominal flight (thrust {thrust} N): {e}; other weights (rocket.tvc.q_weights, rocket.tvc.r_weight) may give one"
+                            ),
+                        }
+                    } else {
+                        SimError::Input {
+                            key: "rocket.tvc.off_s",
+                            message: format!(
+                                "the nominal flight has no thrust to steer with at t = {t} s: the feedback window (rocket.tvc.on_s, rocket.tvc.off_s) must lie within the burn"
+                            ),
+                        }
+                    }
                 })?;
             let l_s = ms.cg_from_nose - tvc.accelerometer_from_nose_m;
             let j = plant.inertia_pitch_kgm2;
+            // Where the accelerometer sits near the centre of percussion of the normal force,
+            // its reading hardly depends on α (c_α passes through zero as the CG and CP move):
+            // below a quarter of the normal force's own Z_α/m the estimate is not used.
             let sensor = [
                 z_alpha / ms.mass - l_s * plant.m_alpha_nm_per_rad / j,
                 -l_s * plant.m_q_nms_per_rad / j,
                 thrust / ms.mass - l_s * thrust * plant.gimbal_arm_m / j,
+                0.25 * (z_alpha / ms.mass).abs(),
             ];
             design.push(DesignPoint {
                 t_s: t,
@@ -220,6 +242,7 @@ impl TvcLaw {
                 by(&|d| d.sensor[0], "tvc sensor alpha")?,
                 by(&|d| d.sensor[1], "tvc sensor q")?,
                 by(&|d| d.sensor[2], "tvc sensor delta")?,
+                by(&|d| d.sensor[3], "tvc sensor floor")?,
             ],
             design,
         })
@@ -251,12 +274,13 @@ impl TvcLaw {
             0.0,
         );
         let a = f_body + wdot_body.cross(&r_s) + w.cross(&w.cross(&r_s));
-        let [c_a, c_q, c_d] = [
+        let [c_a, c_q, c_d, floor] = [
             self.sensor[0].eval(t),
             self.sensor[1].eval(t),
             self.sensor[2].eval(t),
+            self.sensor[3].eval(t),
         ];
-        let (alpha_p, alpha_y) = if c_a.abs() > 1e-9 {
+        let (alpha_p, alpha_y) = if c_a.abs() > floor.max(1e-9) {
             (
                 (a.z - c_q * w.y - c_d * gimbal.0) / c_a,
                 (-a.y - c_q * w.z - c_d * gimbal.1) / c_a,

@@ -235,7 +235,9 @@ impl MonteCarlo {
     /// The simulator of a draw (the problem's rail, unless the draw changes the rail).
     pub fn simulator(&self, draw: &SampleDraw) -> Result<Simulator, AnalysisError> {
         let scenario = self.scenario(draw)?;
-        if self.rail_per_sample {
+        // A drawn rail is resolved anew, and a drawn controller (a `rocket.tvc` key) gets its
+        // own law.
+        if self.rail_per_sample || scenario.rocket.tvc != self.problem.scenario.rocket.tvc {
             Ok(Simulator::new(scenario)?)
         } else {
             Ok(self.sim.with_scenario(scenario))
