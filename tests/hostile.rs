@@ -562,7 +562,7 @@ fn a_wrong_type_for_a_named_choice_lists_the_names() {
     for (set, names) in [
         (
             "environment.gravity=3",
-            "\"flat\", \"inverse_square\", \"none\"",
+            "\"flat\", \"inverse_square\", \"flat_inverse_square\", \"none\"",
         ),
         ("launcher.frequency_basis=true", "\"unloaded\", \"loaded\""),
     ] {

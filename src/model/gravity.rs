@@ -14,6 +14,10 @@ pub enum Gravity {
     Flat { g: f64 },
     /// Inverse-square attraction towards the earth centre below the launch site.
     InverseSquare { g_surface: f64 },
+    /// Flat earth with the magnitude falling with height: g (R/(R + h))² along +z, h the
+    /// height above the ground plane (the inverse-square law's magnitude without its turn
+    /// towards the centre).
+    Vertical { g_surface: f64 },
     /// No gravity (closed-form checks).
     None,
 }
@@ -26,6 +30,10 @@ impl Gravity {
         match *self {
             Gravity::Flat { g } => Vector3::new(0.0, 0.0, g),
             Gravity::None => Vector3::zeros(),
+            Gravity::Vertical { g_surface } => {
+                let k = EARTH_RADIUS_M / (EARTH_RADIUS_M + (pivot_height_m - r.z).max(-1e5));
+                Vector3::new(0.0, 0.0, g_surface * k * k)
+            }
             Gravity::InverseSquare { g_surface } => {
                 let centre = Vector3::new(0.0, 0.0, pivot_height_m + EARTH_RADIUS_M);
                 let d = r - centre;
@@ -33,5 +41,22 @@ impl Gravity {
                 -g_surface * EARTH_RADIUS_M * EARTH_RADIUS_M / (n * n * n) * d
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// g (R/(R + h))² along +z: a quarter of g at h = R, g at the ground, and no turn.
+    #[test]
+    fn vertical_gravity_falls_with_height_only() {
+        let g = Gravity::Vertical { g_surface: G0 };
+        assert_eq!(
+            g.at(&Vector3::new(5e5, 0.0, 0.0), 0.0),
+            Vector3::new(0.0, 0.0, G0)
+        );
+        let up = g.at(&Vector3::new(1e6, 2e5, -EARTH_RADIUS_M), 0.0);
+        assert!((up.z - G0 / 4.0).abs() < 1e-12 && up.x == 0.0 && up.y == 0.0);
     }
 }

@@ -27,6 +27,8 @@ pub enum GravityKind {
     #[default]
     Flat,
     InverseSquare,
+    /// Flat earth, the magnitude falling with height as g (R/(R + h))².
+    FlatInverseSquare,
     None,
 }
 
@@ -148,6 +150,7 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
     let gravity = match e.gravity {
         GravityKind::Flat => Gravity::Flat { g },
         GravityKind::InverseSquare => Gravity::InverseSquare { g_surface: g },
+        GravityKind::FlatInverseSquare => Gravity::Vertical { g_surface: g },
         GravityKind::None => Gravity::None,
     };
     // A spherical ground needs the central gravity whose centre it shares.
@@ -163,6 +166,7 @@ pub(crate) fn build(e: RawEnvironment) -> R<Environment> {
                         GravityKind::Flat => "flat",
                         GravityKind::None => "none",
                         GravityKind::InverseSquare => "inverse_square",
+                        GravityKind::FlatInverseSquare => "flat_inverse_square",
                     }
                 ),
             ))
