@@ -74,3 +74,53 @@ fn the_parachute_lands_the_rocket_at_its_terminal_speed() {
         "lands at {v} m/s against the terminal {v_terminal} m/s"
     );
 }
+
+/// The 85° Monte Carlo: its tolerance set gives Table 1's burnout dispersion (±2° flight-path
+/// angle, ±1 % speed, read as 3σ: within 25 % on 60 samples, whose σ estimates carry about
+/// ±9 % of sampling error each), and the same draws with the thrust-vector controller land in
+/// a pattern at least three times tighter (measured 0.15 of the CEP on 400 samples).
+#[test]
+fn the_85_degree_dispersion_matches_table_1_and_the_controller_tightens_it() {
+    use launchopt::analysis::montecarlo::MonteCarlo;
+    let side = |path: &str| {
+        let doc = ProblemDoc::load(std::path::Path::new(path)).unwrap();
+        let mc = MonteCarlo::new(&doc).unwrap();
+        (0..60)
+            .map(|i| {
+                let s = mc
+                    .simulator(&mc.draw(i))
+                    .unwrap()
+                    .run(false)
+                    .unwrap()
+                    .summary;
+                (
+                    s.burnout.gamma_rad.to_degrees(),
+                    s.burnout.speed_mps,
+                    s.ground_range_m.unwrap(),
+                    s.end.y_m,
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let sigma = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt()
+    };
+    let free = side("problems/aerobee150a_85deg_montecarlo.toml");
+    let held = side("problems/aerobee150a_85deg_montecarlo_tvc.toml");
+    let col = |s: &[(f64, f64, f64, f64)], k: usize| -> Vec<f64> {
+        s.iter().map(|p| [p.0, p.1, p.2, p.3][k]).collect()
+    };
+    let gamma3 = 3.0 * sigma(&col(&free, 0));
+    let speed = col(&free, 1);
+    let speed3 = 300.0 * sigma(&speed) / (speed.iter().sum::<f64>() / speed.len() as f64);
+    assert!((gamma3 - 2.0).abs() < 0.5, "3σ flight-path angle {gamma3}°");
+    assert!((speed3 - 1.0).abs() < 0.25, "3σ speed {speed3} %");
+    let spread = |s: &[(f64, f64, f64, f64)]| sigma(&col(s, 2)).hypot(sigma(&col(s, 3)));
+    assert!(
+        spread(&held) < spread(&free) / 3.0,
+        "impact spread {} m with the controller, {} m without",
+        spread(&held),
+        spread(&free)
+    );
+}
