@@ -152,7 +152,7 @@ mod in_the_loop {
 
     /// Without imperfections the regulator has next to nothing to do: it trims the nominal
     /// flight's small angle of attack (under 0.02° in the window), which moves the 59.3 km
-    /// impact by 8.2 m and the apogee by 0.2 m. Bound: 20 m and 1 m.
+    /// impact by 7.0 m and the apogee by 0.2 m. Bound: 20 m and 1 m.
     #[test]
     fn the_nominal_flight_needs_no_control() {
         let plain = fly("problems/aerobee150a_88deg.toml", &[]);
@@ -167,7 +167,7 @@ mod in_the_loop {
     }
 
     /// A 1 mrad thrust misalignment in both planes throws the uncontrolled rocket 230 km off
-    /// its nominal impact point; the regulator (on from 5 s) holds it within 18 km. Bound: the
+    /// its nominal impact point; the regulator (on from 5 s) holds it within 17 km. Bound: the
     /// controlled miss at least 10× smaller. Both the 6-DOF and the 3-DOF flights steer
     /// (the planar one in pitch only).
     #[test]

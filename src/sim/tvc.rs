@@ -18,9 +18,10 @@
 //!   c_α = Z_α/m − l_s M_α/J,  c_q = −l_s M_q/J,  c_δ = T/m − l_s T ε/J,
 //! which the controller inverts for α with the design point's coefficients (the seed's output
 //! feedback, appendix code `C = [1 0; −M_q x_n/J  Z_α/m − M_α x_n/J]`, `D = T(x_n ε/J − 1/m)`).
-//! Where |c_α| falls below a quarter of |Z_α/m| (the sensor near the normal force's centre of
-//! percussion: on the Aerobee at 2.2 m, around 12 s and 25 s) the reading says little about α
-//! and the K_α term is left out (α̂ = 0) rather than amplified.
+//! Where |c_α| is small against a quarter of |Z_α/m| (the sensor near the normal force's centre
+//! of percussion: on the Aerobee at 2.2 m, around 12 s and 25 s) the reading says little about
+//! α: the inverse is regularised, c_α/(c_α² + f²) with f = ¼ |Z_α/m|, so the estimate fades to
+//! zero there instead of being amplified.
 //! The servo is first order with rate and angle limits ([`Tvc::servo_rate`]).
 
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -280,14 +281,13 @@ impl TvcLaw {
             self.sensor[2].eval(t),
             self.sensor[3].eval(t),
         ];
-        let (alpha_p, alpha_y) = if c_a.abs() > floor.max(1e-9) {
-            (
-                (a.z - c_q * w.y - c_d * gimbal.0) / c_a,
-                (-a.y - c_q * w.z - c_d * gimbal.1) / c_a,
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        // A regularised inverse c_α / (c_α² + floor²): 1/c_α where the reading sees α well,
+        // falling smoothly to zero where c_α passes through zero.
+        let inv = c_a / (c_a * c_a + floor * floor).max(1e-300);
+        let (alpha_p, alpha_y) = (
+            (a.z - c_q * w.y - c_d * gimbal.0) * inv,
+            (-a.y - c_q * w.z - c_d * gimbal.1) * inv,
+        );
         let k = [
             self.gains[0].eval(t),
             self.gains[1].eval(t),
