@@ -286,18 +286,19 @@ fn run() -> Res<()> {
     // Altitude vs range, point by point.
     let _ = writeln!(
         md,
-        "## Altitude at NASA's ranges\n\nEach NASA point's altitude against the computed altitude at the same ground range (\"—\": past the computed impact). The descending branch is where the angles part: at 88° the range of the whole flight is set by a turn of a few degrees during the burn (the computed flight-path angle at burnout is {:.2}°; a vacuum arc from there reaches NASA's 68.5 km if it is about 0.9° lower), so a range 11 % short puts the descending branch kilometres away in altitude at the same range.\n",
+        "## Altitude at NASA's ranges\n\nEach NASA point's altitude against the computed altitude at the same ground range (\"—\": past the computed impact; no difference is given below 5 % of the apogee, where NASA's digitised points carry the plot's origin offset — its first points sit at 0.58–1.76 km of range with almost no altitude, which no launch at 70–88° reaches). The descending branch is where the angles part: at 88° the range of the whole flight is set by a turn of a few degrees during the burn (the computed flight-path angle at burnout is {:.2}°; a vacuum arc from there reaches NASA's 68.5 km if it is about 0.9° lower), so a range 11 % short puts the descending branch kilometres away in altitude at the same range.\n",
         s88.burnout.gamma_rad.to_degrees().abs()
     );
     for (deg, f) in &flights {
         let pts = nasa.pair(&format!("altitude_range_{deg}deg"), "range_m", "altitude_m")?;
+        let top_alt = pts.iter().map(|p| p.1).fold(0.0, f64::max);
         let _ = writeln!(
             md,
             "**{deg}°**\n\n| range (km) | NASA altitude (km) | computed (km) | difference |\n|---|---|---|---|"
         );
         for (r, h) in pts {
             match interp(r, &f.range_m, &f.altitude_m) {
-                Some(got) if h > 1_000.0 => {
+                Some(got) if h > 0.05 * top_alt => {
                     let _ = writeln!(
                         md,
                         "| {:.2} | {:.2} | {:.2} | {} |",
@@ -329,7 +330,7 @@ fn run() -> Res<()> {
     );
     for (t, h) in &nasa_alt {
         if let Some(got) = interp(*t, &f88.t, &f88.altitude_m) {
-            if *h > 1_000.0 {
+            if *h > 0.05 * h_top {
                 let _ = writeln!(
                     md,
                     "| {t:.1} | {:.2} | {:.2} | {} |",
@@ -796,7 +797,7 @@ fn montecarlo(out: &mut Out) -> Res<()> {
     let col = |p: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| p.iter().map(f).collect::<Vec<_>>();
     let _ = writeln!(
         md,
-        "Impact (ground range along the great circle, and cross range):\n\n| | without control | with control | ratio |\n|---|---|---|---|\n| mean ground range (km) | {:.2} | {:.2} | |\n| σ range (km) | {:.3} | {:.3} | {:.3} |\n| σ cross range (km) | {:.3} | {:.3} | {:.3} |\n| CEP about the mean point (km) | {:.3} | {:.3} | {:.3} |\n\nThe regulator pulls the laying errors' attitude back to the nominal flight's from 5 s on, so most of the flight-path error never builds up; what is left in range is mostly the impulse's, which attitude control cannot take out. `launchopt montecarlo` on either problem gives the same pattern with its bootstrap intervals.\n",
+        "Impact (ground range along the great circle, and cross range):\n\n| | without control | with control | ratio |\n|---|---|---|---|\n| mean ground range (km) | {:.2} | {:.2} | |\n| σ range (km) | {:.3} | {:.3} | {:.3} |\n| σ cross range (km) | {:.3} | {:.3} | {:.3} |\n| CEP about the mean point (km) | {:.3} | {:.3} | {:.3} |\n\nThe regulator pulls the laying errors' attitude back to the nominal flight's from 5 s on, so most of the flight-path error never builds up; what is left in range is mostly the impulse's, which attitude control cannot take out. The burnout figures come from each sample's burnout state, computed here (`examples/aerobee150a_study.rs`, `mc_side`); `launchopt montecarlo` on either problem gives the impact pattern with its bootstrap intervals, its range measured along the launch azimuth in the tangent plane rather than along the great circle (CEP 5.743 km against 5.740 km here).\n",
         mean(&col(&free.impact, |p| p.0)) / 1e3,
         mean(&col(&held.impact, |p| p.0)) / 1e3,
         sigma(&col(&free.impact, |p| p.0)) / 1e3,

@@ -53,7 +53,10 @@ pub fn run(
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     write_outputs(&[(json, json_text), (csv, csv_text)])?;
     match &view {
-        FiringView::Single(tr) => print_summary(name, tr, rigid, nominal),
+        FiringView::Single(tr) => {
+            let planar = sim.scenario().model == crate::model::flight_model::FlightModel::Planar;
+            print_summary(name, tr, rigid, nominal, planar, sim.tvc_law().is_some())
+        }
         FiringView::Pattern(r) => print_pattern(name, &sim, r),
     }
     Ok(())
@@ -141,7 +144,7 @@ pub(super) fn print_stats(s: &PatternStats) {
     }
 }
 
-fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
+fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar: bool, tvc: bool) {
     let s = &tr.summary;
     let mut variant = Vec::new();
     if rigid {
@@ -149,6 +152,12 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool) {
     }
     if nominal {
         variant.push("nominal rocket");
+    }
+    if planar {
+        variant.push("planar 3-DOF free flight");
+    }
+    if tvc {
+        variant.push("thrust-vector control in the loop");
     }
     let v = if variant.is_empty() {
         String::new()
