@@ -287,27 +287,11 @@ impl Rocket {
         }
     }
 
-    /// [`Rocket::thrust_wrench`] at ambient conditions `ambient` (see [`Rocket::thrust_at`]).
+    /// [`Rocket::thrust_wrench`] at ambient conditions `ambient` (see [`Rocket::thrust_at`]):
+    /// the fixed nozzle, acting at the thrust point.
+    #[inline]
     pub fn thrust_wrench_at(&self, ms: &MassState, ambient: Option<Ambient>) -> Wrench {
-        let f = self.thrust_at(ms, ambient);
-        if f == 0.0 {
-            return Wrench::default();
-        }
-        let im = &self.imperfection;
-        let dir = Vector3::new(1.0, im.alpha_z, -im.alpha_y).normalize();
-        let force = dir * f;
-        let lc = self.thrust_point_from_nose_m - ms.cg_from_nose;
-        // The thrust point relative to C: axial arm ℓ_c, lateral thrust-line offset minus the
-        // lateral mass offset (Christensen & Richardson 1977 Fig. 12: arm r₁ + r₂).
-        let r = Vector3::new(
-            -lc,
-            im.offset_y - im.cg_offset_y,
-            im.offset_z - im.cg_offset_z,
-        );
-        Wrench {
-            force,
-            moment: r.cross(&force),
-        }
+        self.thrust_wrench_gimballed(ms, ambient, 0.0, 0.0, self.thrust_point_from_nose_m)
     }
 
     /// The thrust wrench with the nozzle gimballed by δ_p (pitch) and δ_y (yaw) about the
@@ -315,6 +299,7 @@ impl Rocket {
     /// control moment T ε δ, ε the gimbal's arm aft of C). The gimbal turns the thrust line
     /// from (1, α_z, −α_y) to (1, α_z − δ_y, −α_y + δ_p), so δ_p > 0 pitches the nose up
     /// (+M_y = ε T δ_p) and δ_y > 0 yaws it right (+M_z = ε T δ_y), to first order.
+    #[inline(always)]
     pub fn thrust_wrench_gimballed(
         &self,
         ms: &MassState,
@@ -328,9 +313,12 @@ impl Rocket {
             return Wrench::default();
         }
         let im = &self.imperfection;
-        let dir = Vector3::new(1.0, im.alpha_z - delta_y, -im.alpha_y + delta_p).normalize();
+        // −(α_y − δ_p) is −α_y exactly, signed zero included, for a centred gimbal.
+        let dir = Vector3::new(1.0, im.alpha_z - delta_y, -(im.alpha_y - delta_p)).normalize();
         let force = dir * f;
         let lc = gimbal_from_nose_m - ms.cg_from_nose;
+        // The thrust point relative to C: axial arm ℓ_c, lateral thrust-line offset minus the
+        // lateral mass offset (Christensen & Richardson 1977 Fig. 12: arm r₁ + r₂).
         let r = Vector3::new(
             -lc,
             im.offset_y - im.cg_offset_y,

@@ -22,6 +22,7 @@ use nalgebra::{Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
 use crate::model::environment::Environment;
 use crate::model::flight_model::FlightModel;
 use crate::model::rocket::{MassState, Rocket};
+use crate::model::wrench::Wrench;
 use crate::numerics::frames::rot_x;
 use crate::numerics::ode::{OdeSystem, RhsError};
 
@@ -70,6 +71,24 @@ impl FreeFlight<'_> {
             ..self
         }
     }
+}
+
+/// The loads of one right-hand-side evaluation ([`FreeFlight::loads`]).
+struct Loads {
+    ms: MassState,
+    thrust: Wrench,
+    aero: Wrench,
+    jet: Vector3<f64>,
+}
+
+/// What the gimballed right-hand side gives besides the derivative: the specific force and
+/// angular acceleration in body axes (what an accelerometer and a rate gyro see) and the
+/// centre of mass, m aft of the nose.
+#[derive(Clone, Copy, Debug)]
+pub struct Sensed {
+    pub specific_force: Vector3<f64>,
+    pub angular_accel: Vector3<f64>,
+    pub cg_from_nose_m: f64,
 }
 
 /// Unpacked free-flight state.
@@ -152,6 +171,42 @@ impl FreeFlight<'_> {
         d
     }
 
+    /// The loads on the rocket at time t, position `r`, velocity `v`, attitude `rb` (body → E)
+    /// and body rates `omega_b`, shared by the 6-DOF and planar equations: the mass state, the
+    /// thrust (fixed, or gimballed by `gimbal` = (δ_p, δ_y, station)), the air forces and the
+    /// jet damping.
+    #[inline(always)]
+    fn loads(
+        &self,
+        t: f64,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+        rb: &Matrix3<f64>,
+        omega_b: &Vector3<f64>,
+        gimbal: Option<(f64, f64, f64)>,
+    ) -> Loads {
+        let ms = if t > self.coast.0 {
+            self.coast.1
+        } else {
+            self.rocket.mass_state(t)
+        };
+        let v_air_body = rb.transpose() * (v - self.env.wind_mps);
+        let (air, ambient) = self.env.air_and_ambient_at(r);
+        let ambient = self.rocket.needs_ambient().then_some(ambient);
+        let thrust = match gimbal {
+            None => self.rocket.thrust_wrench_at(&ms, ambient),
+            Some((dp, dy, x)) => self.rocket.thrust_wrench_gimballed(&ms, ambient, dp, dy, x),
+        };
+        let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, omega_b, &air, &ms);
+        let jet = self.rocket.jet_damping_moment(&ms, omega_b);
+        Loads {
+            ms,
+            thrust,
+            aero,
+            jet,
+        }
+    }
+
     /// The planar 3-DOF equations (Radulescu 2016 §3; [`FlightModel::Planar`]) on the same
     /// state: the body turns about its y axis only (the normal to the vertical plane of fire,
     /// for an attitude of azimuth and pitch), so roll φ, the roll rate p and the yaw rate r_N
@@ -166,29 +221,26 @@ impl FreeFlight<'_> {
         t: f64,
         y: &FlightState,
         gimbal: Option<(f64, f64, f64)>,
-    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
+    ) -> (FlightState, Sensed) {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let rb = n_rotation(y);
         let q_rate = y[12];
         let omega_b = Vector3::new(0.0, q_rate, 0.0);
-        let ms = if t > self.coast.0 {
-            self.coast.1
-        } else {
-            self.rocket.mass_state(t)
-        };
-        let v_air_body = rb.transpose() * (v - self.env.wind_mps);
-        let (air, ambient) = self.env.air_and_ambient_at(&r);
-        let ambient = self.rocket.needs_ambient().then_some(ambient);
-        let thrust = match gimbal {
-            None => self.rocket.thrust_wrench_at(&ms, ambient),
-            // Pitch only: the plane has no yaw.
-            Some((dp, _, x)) => self
-                .rocket
-                .thrust_wrench_gimballed(&ms, ambient, dp, 0.0, x),
-        };
-        let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
-        let jet = self.rocket.jet_damping_moment(&ms, &omega_b);
+        // Pitch only: the plane has no yaw.
+        let Loads {
+            ms,
+            thrust,
+            aero,
+            jet,
+        } = self.loads(
+            t,
+            &r,
+            &v,
+            &rb,
+            &omega_b,
+            gimbal.map(|(dp, _, x)| (dp, 0.0, x)),
+        );
         let force_body = Vector3::new(
             thrust.force.x + aero.force.x,
             0.0,
@@ -208,7 +260,14 @@ impl FreeFlight<'_> {
         d[8] = qd.j;
         d[9] = qd.k;
         d[12] = q_dot;
-        (d, force_body / ms.mass, Vector3::new(0.0, q_dot, 0.0))
+        (
+            d,
+            Sensed {
+                specific_force: force_body / ms.mass,
+                angular_accel: Vector3::new(0.0, q_dot, 0.0),
+                cg_from_nose_m: ms.cg_from_nose,
+            },
+        )
     }
 
     #[inline]
@@ -231,7 +290,7 @@ impl FreeFlight<'_> {
         t: f64,
         y: &FlightState,
         gimbal: (f64, f64, f64),
-    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
+    ) -> (FlightState, Sensed) {
         match self.model {
             FlightModel::Planar => self.planar(t, y, Some(gimbal)),
             FlightModel::SixDof => self.six_dof(t, y, Some(gimbal)),
@@ -244,7 +303,7 @@ impl FreeFlight<'_> {
         t: f64,
         y: &FlightState,
         gimbal: Option<(f64, f64, f64)>,
-    ) -> (FlightState, Vector3<f64>, Vector3<f64>) {
+    ) -> (FlightState, Sensed) {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let rn = n_rotation(y);
@@ -252,21 +311,14 @@ impl FreeFlight<'_> {
         let rb = rn * rx;
         let omega_n = Vector3::new(y[11], y[12], y[13]);
         let omega_b = rx.transpose() * omega_n;
-        let ms = if t > self.coast.0 {
-            self.coast.1
-        } else {
-            self.rocket.mass_state(t)
-        };
-        let v_air_body = rb.transpose() * (v - self.env.wind_mps);
-        let (air, ambient) = self.env.air_and_ambient_at(&r);
-        let ambient = self.rocket.needs_ambient().then_some(ambient);
-        let thrust = match gimbal {
-            None => self.rocket.thrust_wrench_at(&ms, ambient),
-            Some((dp, dy, x)) => self.rocket.thrust_wrench_gimballed(&ms, ambient, dp, dy, x),
-        };
-        let (aero, _mach) = self.rocket.aero_wrench(&v_air_body, &omega_b, &air, &ms);
+        let Loads {
+            ms,
+            thrust,
+            aero,
+            jet,
+        } = self.loads(t, &r, &v, &rb, &omega_b, gimbal);
         let force_body = thrust.force + aero.force;
-        let moment_b = thrust.moment + aero.moment + self.rocket.jet_damping_moment(&ms, &omega_b);
+        let moment_b = thrust.moment + aero.moment + jet;
         let mut accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
         // A rotating earth: Coriolis and centrifugal accelerations of the frame E.
         if let Some(a) = self.env.frame_acceleration(&r, &v) {
@@ -323,7 +375,14 @@ impl FreeFlight<'_> {
         d[9] = qd.k;
         d[10] = omega_n.x;
         d.fixed_rows_mut::<3>(11).copy_from(&omega_dot);
-        (d, force_body / ms.mass, rx.transpose() * omega_dot)
+        (
+            d,
+            Sensed {
+                specific_force: force_body / ms.mass,
+                angular_accel: rx.transpose() * omega_dot,
+                cg_from_nose_m: ms.cg_from_nose,
+            },
+        )
     }
 }
 

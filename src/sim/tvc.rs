@@ -329,9 +329,15 @@ impl OdeSystem<N_CONTROLLED> for ControlledFlight<'_> {
         let yf = flight_part(y);
         let gimbal = (y[N_FLIGHT], if self.planar { 0.0 } else { y[N_FLIGHT + 1] });
         let x_g = self.law.tvc.gimbal_from_nose_m;
-        let (d, f_body, wdot) = self.flight.gimballed(t, &yf, (gimbal.0, gimbal.1, x_g));
-        let cg = self.rocket.mass_state(t).cg_from_nose;
-        let (cmd_p, cmd_y) = self.law.command(t, &yf, &f_body, &wdot, cg, gimbal);
+        let (d, sensed) = self.flight.gimballed(t, &yf, (gimbal.0, gimbal.1, x_g));
+        let (cmd_p, cmd_y) = self.law.command(
+            t,
+            &yf,
+            &sensed.specific_force,
+            &sensed.angular_accel,
+            sensed.cg_from_nose_m,
+            gimbal,
+        );
         let tvc = &self.law.tvc;
         let mut out = with_gimbal(&d, (0.0, 0.0));
         out[N_FLIGHT] = tvc.servo_rate(cmd_p, gimbal.0);
