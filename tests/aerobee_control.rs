@@ -322,3 +322,67 @@ mod in_the_loop {
         }
     }
 }
+
+/// The nose accelerometer's inversion for α has the right sign and size: on the nominal 88°
+/// flight at 18 s (a design time, where the sensor sees α well), a 1 mrad angle of attack
+/// added to the state moves the pitch command by −K_α α̂ with α̂ = α c_α²/(c_α² + f²) of the
+/// regularised inverse (within 5 %: the perturbed flight's drag and Mach move a little), and
+/// leaves the yaw command alone. A flipped sign of the estimate fails here.
+#[test]
+fn the_accelerometer_reads_the_angle_of_attack_with_its_sign() {
+    use launchopt::numerics::frames::{rot_x, rot_y, rot_z};
+    use launchopt::problem::ProblemDoc;
+    use launchopt::sim::free_flight::{pack, FreeFlight};
+    use launchopt::sim::Simulator;
+    use nalgebra::Vector3;
+    let d = ProblemDoc::load(std::path::Path::new("problems/aerobee150a_tvc.toml")).unwrap();
+    let scenario = d.validate().unwrap().scenario;
+    let sim = Simulator::new(scenario.clone()).unwrap();
+    let law = sim.tvc_law().unwrap();
+    let t = 18.0;
+    let design = law
+        .design
+        .iter()
+        .find(|p| p.t_s == t)
+        .expect("a design at 18 s");
+    let tr = sim.nominal().run(true).unwrap();
+    let s = tr
+        .samples
+        .iter()
+        .min_by(|a, b| (a.t_s - t).abs().total_cmp(&(b.t_s - t).abs()))
+        .unwrap();
+    let rot = (rot_z(s.psi_rad) * rot_y(s.theta_rad) * rot_x(s.phi_rad)).into_inner();
+    let r = Vector3::new(s.x_m, s.y_m, s.z_m);
+    let v = Vector3::new(s.vx_mps, s.vy_mps, s.vz_mps);
+    let w = Vector3::new(s.p_radps, s.q_radps, s.r_radps);
+    let ff = FreeFlight::new(&scenario.rocket, &scenario.env);
+    let x_g = law.tvc.gimbal_from_nose_m;
+    let command = |v: &Vector3<f64>| {
+        let y = pack(&r, v, &rot, &w);
+        let (_, sensed) = ff.gimballed(s.t_s, &y, (0.0, 0.0, x_g));
+        law.command(
+            s.t_s,
+            &y,
+            &sensed.specific_force,
+            &sensed.angular_accel,
+            sensed.cg_from_nose_m,
+            (0.0, 0.0),
+        )
+    };
+    let base = command(&v);
+    // α = atan(w/u): 1 mrad more of body-z air speed.
+    let u = (rot.transpose() * v).x;
+    let tilted = command(&(v + rot.column(2) * (u * 1e-3)));
+    let [c, _, _, f] = design.sensor;
+    let want = -design.gain[0] * 1e-3 * c * c / (c * c + f * f);
+    let got = tilted.0 - base.0;
+    assert!(
+        (got - want).abs() < 0.05 * want.abs(),
+        "pitch command moved {got} rad, expected {want}"
+    );
+    assert!(
+        (tilted.1 - base.1).abs() < 0.01 * want.abs(),
+        "yaw moved {}",
+        tilted.1 - base.1
+    );
+}
