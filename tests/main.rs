@@ -7,6 +7,7 @@ mod closed_forms;
 mod cochran1980;
 mod cochran1980_sim;
 mod common;
+mod estimators;
 mod fuzz;
 mod history;
 mod hostile;

@@ -9,8 +9,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{load, run_warnings, stop_flag, Failure};
 use crate::analysis::montecarlo::shard::{block, merge, ShardFile};
 use crate::analysis::montecarlo::{
-    cep_ratio, Bootstrap, Interval, MonteCarlo, MonteCarloResult, SampleRecord,
+    cep_ratio, Bootstrap, Interval, MonteCarlo, MonteCarloResult, ReferenceInputs, SampleRecord,
 };
+use crate::model::dispersion::Estimator;
 use crate::problem::tables::dispersion::MAX_SAMPLES;
 use crate::report::montecarlo::{files, write_dir};
 
@@ -71,9 +72,10 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         id.end,
         id.seed
     );
+    println!("  nominal range {:.1} m", id.nominal.range_m);
     println!(
-        "  nominal range {:.1} m; 95 % bootstrap intervals ({} replicates)",
-        id.nominal.range_m, id.bootstrap.replicates
+        "  {}",
+        crate::report::montecarlo::estimator_text(r).replace(". ", ".\n  ")
     );
     let (c, g) = (id.nominal.compliant_m, id.nominal.rigid_m);
     println!(
@@ -105,6 +107,9 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         interval_text(&r.ratio.sigma_range),
         interval_text(&r.ratio.sigma_deflection)
     );
+    if let Some(b) = &r.budget {
+        print_budget(b);
+    }
     for f in r.failures.iter().take(5) {
         println!("  failed sample {} ({}): {}", f.index, f.launcher, f.reason);
     }
@@ -114,6 +119,55 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
             r.failures.len() - 5
         );
     }
+}
+
+/// The error budget as a terminal table.
+fn print_budget(b: &crate::analysis::montecarlo::Budget) {
+    println!("  error budget (share of σ²; ratio: the source's σ compliant / rigid):");
+    println!(
+        "    {:<46} {:>24} {:>24} {:>6} {:>24} {:>24} {:>6}",
+        "source",
+        "range, compliant",
+        "range, rigid",
+        "ratio",
+        "deflection, compliant",
+        "deflection, rigid",
+        "ratio"
+    );
+    for r in crate::report::montecarlo::budget_rows(b) {
+        println!(
+            "    {:<46} {:>24} {:>24} {:>6} {:>24} {:>24} {:>6}",
+            r[0], r[1], r[2], r[3], r[4], r[5], r[6]
+        );
+    }
+    if !b.no_effect.is_empty() {
+        println!(
+            "    no effect on either launcher (zero Jacobian column): {}",
+            b.no_effect.join(", ")
+        );
+    }
+}
+
+/// The run's linear map into its identity: the error budget's (a failed Jacobian flight leaves
+/// the plain estimator without a budget, with a warning) and the control variate's surrogate
+/// (for which it is an error naming the flight).
+pub(super) fn identity_with_linear(
+    mc: &MonteCarlo,
+    identity: &mut crate::analysis::montecarlo::RunIdentity,
+) -> Result<(), Failure> {
+    if mc.input_space().is_empty() {
+        return Ok(());
+    }
+    let cv = mc.spec().estimator == Estimator::ControlVariate;
+    let refs = cv.then(|| ReferenceInputs::new(mc.spec(), &mc.input_space()));
+    match mc.linear_model(refs.as_ref()) {
+        Ok(l) => identity.linear = Some(l),
+        Err(e) if cv => return Err(e.into()),
+        Err(e) => identity.warnings.push(format!(
+            "no error budget: the linear map could not be formed ({e})"
+        )),
+    }
+    Ok(())
 }
 
 /// The exit status of a finished run: interrupted 130, too many failures or nothing flown 1.
@@ -180,12 +234,16 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             a.bootstrap
         )));
     }
+    mc.spec().check_samples(n, "--n").map_err(Failure::input)?;
     let bootstrap = Bootstrap {
         replicates: a.bootstrap as usize,
         seed: mc.spec().seed,
         ..Bootstrap::default()
     };
-    let identity = mc.identity(n, bootstrap);
+    let mut identity = mc.identity(n, bootstrap);
+    // The linear map (2p flights a launcher): the error budget's, and with the control
+    // variate the surrogate with its reference sample.
+    identity_with_linear(&mc, &mut identity)?;
     let bootstrap = identity.bootstrap;
     let stop = stop_flag();
 

@@ -286,6 +286,16 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             "  Monte Carlo at the optimum (the fixed sample set flown again, every record kept):"
         );
         super::montecarlo::print_summary(m);
+        if let Some(o) = &report.out_of_sample {
+            println!(
+                "  out-of-sample check: the same optimum on the independent samples of seed {}:",
+                o.identity.seed
+            );
+            super::montecarlo::print_summary(o);
+            for line in crate::report::solve::straddles_one(o) {
+                println!("  {line}");
+            }
+        }
     } else if let Some(m) = &r.best.details.montecarlo {
         println!(
             "  Monte Carlo at the best design: CEP {:.2} m (rigid {:.2} m), σ range {:.2} m (rigid {:.2}), σ deflection {:.2} m (rigid {:.2}); {} samples",

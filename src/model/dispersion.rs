@@ -36,6 +36,64 @@ pub enum WindTolerance {
     UniformDirection { speed_mps: Distribution },
 }
 
+/// How the statistics of a run are estimated from its flights (docs/design.md §1.6.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Estimator {
+    /// The statistics of the flown pattern.
+    #[default]
+    Plain,
+    /// The flown pattern's statistics corrected by the linear surrogate's error on the same
+    /// draws: stat(y) − (stat(ŷ) − stat_ref(ŷ)) (a control variate with β = 1).
+    ControlVariate,
+}
+
+impl Estimator {
+    pub fn is_plain(&self) -> bool {
+        *self == Estimator::Plain
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Plain => "plain",
+            Estimator::ControlVariate => "control_variate",
+        }
+    }
+}
+
+/// How the draws are made (docs/design.md §1.6.2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// Independent pseudo-random draws (xoshiro streams per sample).
+    #[default]
+    Random,
+    /// Randomised quasi-Monte Carlo: `scrambles` independently Owen-scrambled Sobol'
+    /// sequences, sample i being point i / scrambles of scramble i mod scrambles, every
+    /// coordinate through its distribution's inverse CDF.
+    Sobol { scrambles: usize },
+}
+
+impl Sampling {
+    pub fn is_random(&self) -> bool {
+        *self == Sampling::Random
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampling::Random => "random",
+            Sampling::Sobol { .. } => "sobol",
+        }
+    }
+}
+
+/// The fewest samples the control-variate estimator accepts (its bootstrap needs a pattern to
+/// resample; below this the surrogate's correction is itself noise).
+pub const MIN_SAMPLES_CONTROL_VARIATE: usize = 16;
+/// The fewest points each Sobol' scramble must hold (its statistics are the replicates an
+/// interval is formed from).
+pub const MIN_POINTS_PER_SCRAMBLE: usize = 4;
+
 /// The `[dispersion]` section: what is drawn, how, and how many samples.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DispersionSpec {
@@ -85,6 +143,59 @@ pub struct DispersionSpec {
     pub wind: Option<WindTolerance>,
     /// Per sample: any numeric problem key, drawn about its nominal value.
     pub keys: Vec<KeyTolerance>,
+    /// How the statistics are estimated (`dispersion.estimator`).
+    #[serde(default, skip_serializing_if = "Estimator::is_plain")]
+    pub estimator: Estimator,
+    /// How the draws are made (`dispersion.sampling`, `dispersion.scrambles`).
+    #[serde(default, skip_serializing_if = "Sampling::is_random")]
+    pub sampling: Sampling,
+}
+
+impl DispersionSpec {
+    /// A spec that draws nothing (seed 1, one sample, plain random).
+    pub fn empty() -> DispersionSpec {
+        DispersionSpec {
+            seed: 1,
+            samples: 1,
+            max_failure_fraction: 0.0,
+            thrust_misalignment_rad: None,
+            thrust_offset_m: None,
+            dynamic_imbalance_rad: None,
+            cg_offset_m: None,
+            roll_at_ignition_uniform: false,
+            impulse_scale: None,
+            burn_time_scale: None,
+            drag_scale: None,
+            normal_force_scale: None,
+            elevation_error_rad: None,
+            azimuth_error_rad: None,
+            launcher_frequency_scale: None,
+            launcher_damping_scale: None,
+            wind: None,
+            keys: Vec::new(),
+            estimator: Estimator::Plain,
+            sampling: Sampling::Random,
+        }
+    }
+
+    /// Check that `n` samples suffice for the estimator and the sampling; `field` names where
+    /// the count came from (`--n`, `design.montecarlo.n`).
+    pub fn check_samples(&self, n: usize, field: &str) -> Result<(), String> {
+        if self.estimator == Estimator::ControlVariate && n < MIN_SAMPLES_CONTROL_VARIATE {
+            return Err(format!(
+                "{field} {n}: dispersion.estimator = \"control_variate\" needs at least {MIN_SAMPLES_CONTROL_VARIATE} samples"
+            ));
+        }
+        if let Sampling::Sobol { scrambles } = self.sampling {
+            let min = scrambles * MIN_POINTS_PER_SCRAMBLE;
+            if n < min {
+                return Err(format!(
+                    "{field} {n}: dispersion.sampling = \"sobol\" with dispersion.scrambles = {scrambles} needs at least {min} samples ({MIN_POINTS_PER_SCRAMBLE} per scramble: the scrambles are the replicates of its intervals)"
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A numeric problem key drawn about its nominal value: value = nominal + draw.

@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 /// Imperfections of one rocket (Cochran 1980 App. C, Figs. C.3 and C.4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Imperfection {
     /// Angular thrust misalignment α_y, α_z (rad): body thrust direction ∝ (1, α_z, −α_y)
     /// (Cochran 1980 eq. A-6).

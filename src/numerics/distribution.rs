@@ -122,8 +122,7 @@ impl Distribution {
         match *self {
             Distribution::Normal { sigma } => sigma,
             Distribution::Uniform { low, high } => (high - low) / 12f64.sqrt(),
-            // Not closed-form in general: approximated by σ (exact without truncation).
-            Distribution::TruncatedNormal { sigma, .. } => sigma,
+            Distribution::TruncatedNormal { .. } => self.variance().sqrt(),
             // Rayleigh: σ √((4 − π)/2).
             Distribution::Rayleigh { sigma } => sigma * ((4.0 - std::f64::consts::PI) / 2.0).sqrt(),
             // Half-normal: σ √(1 − 2/π).
@@ -173,32 +172,84 @@ impl Distribution {
     }
 }
 
-/// Φ(x), the standard normal CDF, from the complementary error function below (ample for a
-/// probability-mass check).
+/// Φ(x), the standard normal CDF: ½ erfc(−x/√2), with `statrs`'s erfc (Boost's rational
+/// approximations, near double precision).
 pub fn normal_cdf(x: f64) -> f64 {
-    0.5 * erfc(-x / std::f64::consts::SQRT_2)
+    0.5 * statrs::function::erf::erfc(-x / std::f64::consts::SQRT_2)
 }
 
-/// Complementary error function (Numerical Recipes 2nd ed. §6.2, `erfcc`: fractional error
-/// < 1.2e-7 everywhere).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let ans = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        ans
-    } else {
-        2.0 - ans
+/// φ(x), the standard normal density.
+pub fn normal_pdf(x: f64) -> f64 {
+    (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt()
+}
+
+/// Φ⁻¹(p) for 0 < p < 1: −√2 erfc⁻¹(2p) (`statrs`'s erfc_inv, near double precision).
+pub fn normal_quantile(p: f64) -> f64 {
+    -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * p)
+}
+
+impl Distribution {
+    /// The inverse CDF at u ∈ (0, 1): the draw a uniform u maps to (quasi-Monte Carlo
+    /// sampling). Normal σΦ⁻¹(u); uniform low + u(high − low); truncated normal
+    /// σΦ⁻¹(Φ(a) + u(Φ(b) − Φ(a))) with a, b the bounds over σ; Rayleigh σ√(−2 ln(1 − u));
+    /// half-normal σΦ⁻¹((1 + u)/2). The parameters must have passed [`Distribution::validate`].
+    pub fn quantile(&self, u: f64) -> f64 {
+        let u = u.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON);
+        match *self {
+            Distribution::Normal { sigma } => sigma * normal_quantile(u),
+            Distribution::Uniform { low, high } => low + (high - low) * u,
+            Distribution::TruncatedNormal { sigma, low, high } => {
+                if sigma == 0.0 {
+                    return 0.0;
+                }
+                let (pa, pb) = (normal_cdf(low / sigma), normal_cdf(high / sigma));
+                (sigma * normal_quantile(pa + u * (pb - pa))).clamp(low, high)
+            }
+            Distribution::Rayleigh { sigma } => sigma * (-2.0 * (-u).ln_1p()).sqrt(),
+            Distribution::HalfNormal { sigma } => sigma * normal_quantile(0.5 + 0.5 * u),
+        }
+    }
+
+    /// The exact mean of a draw.
+    pub fn mean(&self) -> f64 {
+        use std::f64::consts::PI;
+        match *self {
+            Distribution::Normal { .. } => 0.0,
+            Distribution::Uniform { low, high } => 0.5 * (low + high),
+            Distribution::TruncatedNormal { sigma, low, high } => {
+                if sigma == 0.0 {
+                    return 0.0;
+                }
+                let (a, b) = (low / sigma, high / sigma);
+                let z = normal_cdf(b) - normal_cdf(a);
+                sigma * (normal_pdf(a) - normal_pdf(b)) / z
+            }
+            Distribution::Rayleigh { sigma } => sigma * (PI / 2.0).sqrt(),
+            Distribution::HalfNormal { sigma } => sigma * (2.0 / PI).sqrt(),
+        }
+    }
+
+    /// The exact variance of a draw (the truncated normal's from Johnson, Kotz & Balakrishnan
+    /// 1994, *Continuous Univariate Distributions* vol. 1, §10.1: σ²[1 + (aφ(a) − bφ(b))/Z −
+    /// ((φ(a) − φ(b))/Z)²], Z = Φ(b) − Φ(a)).
+    pub fn variance(&self) -> f64 {
+        match *self {
+            Distribution::TruncatedNormal { sigma, low, high } => {
+                if sigma == 0.0 {
+                    return 0.0;
+                }
+                let (a, b) = (low / sigma, high / sigma);
+                let z = normal_cdf(b) - normal_cdf(a);
+                let m = (normal_pdf(a) - normal_pdf(b)) / z;
+                sigma * sigma * (1.0 + (a * normal_pdf(a) - b * normal_pdf(b)) / z - m * m)
+            }
+            _ => self.std_dev().powi(2),
+        }
+    }
+
+    /// E[x²] = variance + mean².
+    pub fn second_moment(&self) -> f64 {
+        self.variance() + self.mean().powi(2)
     }
 }
 
@@ -275,6 +326,47 @@ mod tests {
         .validate()
         .is_err());
         assert!(Distribution::Rayleigh { sigma: 0.0 }.validate().is_ok());
+    }
+
+    /// The inverse CDFs invert the CDFs and reproduce the exact moments (midpoint rule on
+    /// 200,000 cells: errors well below 1e-4 relative).
+    #[test]
+    fn quantiles_reproduce_the_exact_moments() {
+        let ds = [
+            Distribution::Normal { sigma: 2.0 },
+            Distribution::Uniform {
+                low: -1.0,
+                high: 3.0,
+            },
+            Distribution::TruncatedNormal {
+                sigma: 1.0,
+                low: -0.5,
+                high: 2.0,
+            },
+            Distribution::Rayleigh { sigma: 1.5 },
+            Distribution::HalfNormal { sigma: 0.7 },
+        ];
+        let n = 200_000;
+        for d in ds {
+            let v: Vec<f64> = (0..n)
+                .map(|k| d.quantile((k as f64 + 0.5) / n as f64))
+                .collect();
+            let mean = v.iter().sum::<f64>() / n as f64;
+            let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+            let s = d.variance().sqrt();
+            assert!(
+                (mean - d.mean()).abs() < 1e-4 * s,
+                "{d:?}: {mean} vs {}",
+                d.mean()
+            );
+            assert!(
+                (var / d.variance() - 1.0).abs() < 2e-3,
+                "{d:?}: {var} vs {}",
+                d.variance()
+            );
+        }
+        assert!((normal_quantile(0.975) - 1.959_963_984_540_054).abs() < 1e-12);
+        assert!((normal_quantile(normal_cdf(-3.2)) + 3.2).abs() < 1e-10);
     }
 
     #[test]

@@ -56,6 +56,39 @@ pub fn sobol(dims: usize, n: usize, seed: u64) -> Result<Vec<Vec<f64>>, Numerics
         .collect())
 }
 
+/// Points per Owen-scrambled sequence of [`owen_sobol`] (the `sobol_burley` crate's depth).
+pub const OWEN_SOBOL_POINTS: u64 = 1 << 16;
+
+/// Coordinate `dim` of point `index` of the Owen-scrambled Sobol' sequence `seed`, in (0, 1):
+/// the randomised quasi-Monte Carlo points of a dispersion run.
+///
+/// `sobol_burley` (Burley 2020, *Practical hash-based Owen scrambling*, JCGT 9(4)) composes
+/// a hash-based nested uniform (Owen) scramble of the index, the Joe–Kuo Sobol' integer of
+/// the dimension and a second Owen scramble of the result; this is its `sample()` built from
+/// the crate's public `parts`, keeping all 32 bits and returning the cell midpoint
+/// (k + ½)/2³² as f64, so that an inverse CDF never sees 0 or 1 (`sample()` rounds to 23 bits
+/// of an f32). Each seed is an independent randomisation; the index is shuffled per seed, so
+/// dimensions past the crate's 256 and points past its 2¹⁶ continue in fresh, independent
+/// sequences (its documented seeding work-around). A pure function of (seed, index, dim).
+pub fn owen_sobol(seed: u64, index: u64, dim: u32) -> f64 {
+    use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev};
+    let block = (index / OWEN_SOBOL_POINTS)
+        .wrapping_mul(0x9E37_79B9)
+        .wrapping_add((dim / sobol_burley::NUM_DIMENSIONS) as u64);
+    let mut rng = random::stream(seed, block);
+    let s = (rng.next_u64() >> 32) as u32;
+    let i = (index % OWEN_SOBOL_POINTS) as u32;
+    let d = dim % sobol_burley::NUM_DIMENSIONS;
+    let shuffled = owen_scramble_rev(i.reverse_bits(), hash(s ^ 0x79c6_8e4a));
+    let x = sobol_rev(shuffled, d);
+    let scramble = {
+        let s = s.wrapping_mul(0x9c8f_2d3b);
+        (d >> 2) ^ s ^ [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8][d as usize & 0b11]
+    };
+    let v = owen_scramble_rev(x, hash(scramble)).reverse_bits();
+    (v as f64 + 0.5) * (1.0 / 4_294_967_296.0)
+}
+
 /// 64-bit integer fraction → f64 in [0, 1): the top 53 bits, exactly scaled.
 fn to_unit(x: u64) -> f64 {
     (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -64,6 +97,31 @@ fn to_unit(x: u64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The 32-bit points are the crate's own `sample()` before its rounding to an f32, and the
+    /// first 2^k points of every coordinate are stratified (one per cell of 2^-k).
+    #[test]
+    fn owen_sobol_is_the_crates_sequence_and_stratified() {
+        let s = (random::stream(5, 0).next_u64() >> 32) as u32;
+        for i in 0..64u32 {
+            for d in [0u32, 1, 7, 200] {
+                let ours = owen_sobol(5, i as u64, d);
+                let theirs = sobol_burley::sample(i, d, s) as f64;
+                assert!((ours - theirs).abs() < 2.0 / (1u64 << 23) as f64, "{i} {d}");
+            }
+        }
+        for seed in [1u64, 2] {
+            for d in [0u32, 3, 300] {
+                let n = 256;
+                let mut cells: Vec<usize> = (0..n)
+                    .map(|i| (owen_sobol(seed, i as u64, d) * n as f64) as usize)
+                    .collect();
+                cells.sort();
+                assert_eq!(cells, (0..n).collect::<Vec<_>>(), "seed {seed} dim {d}");
+            }
+        }
+        assert_ne!(owen_sobol(1, 3, 0), owen_sobol(2, 3, 0));
+    }
 
     #[test]
     fn deterministic_in_unit_cube_and_seed_dependent() {

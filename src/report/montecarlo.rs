@@ -16,10 +16,11 @@ use super::{csv_text, ReportError};
 use crate::analysis::montecarlo::draw::{
     launch_columns, launch_values, round_values, ROUND_COLUMNS,
 };
+use crate::analysis::montecarlo::Budget;
 use crate::analysis::montecarlo::{
     Interval, LauncherPattern, MonteCarloResult, Outcome, SampleRecord,
 };
-use crate::model::dispersion::{DispersionSpec, WindTolerance};
+use crate::model::dispersion::{DispersionSpec, Estimator, Sampling, WindTolerance};
 use crate::numerics::distribution::Distribution;
 
 /// The JSON document.
@@ -345,6 +346,128 @@ fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
     );
 }
 
+/// How the run's statistics were estimated, in one sentence.
+pub fn estimator_text(result: &MonteCarloResult) -> String {
+    let id = &result.identity;
+    let spec = &id.dispersion;
+    let sampling = match spec.sampling {
+        Sampling::Random => "independent pseudo-random draws".to_string(),
+        Sampling::Sobol { scrambles } => format!(
+            "randomised quasi-Monte Carlo: {scrambles} independently Owen-scrambled Sobol' sequences"
+        ),
+    };
+    let intervals = match spec.sampling {
+        Sampling::Random => format!(
+            "{:.0} % paired percentile bootstrap intervals ({} replicates)",
+            100.0 * id.bootstrap.level,
+            id.bootstrap.replicates
+        ),
+        Sampling::Sobol { scrambles } => format!(
+            "{:.0} % Student-t intervals over the {scrambles} scrambles' estimates",
+            100.0 * id.bootstrap.level
+        ),
+    };
+    let estimator = match (spec.estimator, &id.linear) {
+        (Estimator::ControlVariate, Some(l)) => format!(
+            "control variate: each statistic of the flown pattern corrected by the linear surrogate's error on the same draws, stat(y) − (stat(ŷ) − stat_ref(ŷ)), β = 1; the surrogate is the central-difference linear map over {} inputs ({} + {} flights), its σ's and ellipse exact, its CEPs and R90 from {} reference points",
+            l.inputs.len(),
+            l.compliant.flights,
+            if l.rigid_is_compliant { 0 } else { l.rigid.flights },
+            l.reference_points
+        ),
+        _ => "plain: the statistics of the flown pattern".to_string(),
+    };
+    format!("Estimator {estimator}. Sampling: {sampling}. Intervals: {intervals}.")
+}
+
+/// The error budget as table rows: source, then per launcher the share of σ² range and of σ²
+/// deflection (m² and %), then the compliant/rigid ratio of the source's σ in deflection.
+pub fn budget_rows(b: &Budget) -> Vec<[String; 7]> {
+    let pct = |v: f64, t: f64| {
+        if t > 0.0 {
+            format!("{:.1} %", 100.0 * v / t)
+        } else {
+            "—".into()
+        }
+    };
+    let cell = |v: f64, t: f64| format!("{:.1} m² ({})", v, pct(v, t));
+    let mut rows: Vec<[String; 7]> = b
+        .rows
+        .iter()
+        .map(|r| {
+            // A ratio only where the source holds at least 0.1 % of either launcher's σ².
+            let ratio = |c: f64, g: f64, tc: f64, tg: f64| {
+                if g > 0.0 && c >= 0.0 && (c >= 1e-3 * tc || g >= 1e-3 * tg) {
+                    format!("{:.3}", (c / g).sqrt())
+                } else {
+                    "—".into()
+                }
+            };
+            [
+                r.source.clone(),
+                cell(r.compliant_var_m2[0], b.compliant_total_m2[0]),
+                cell(r.rigid_var_m2[0], b.rigid_total_m2[0]),
+                ratio(
+                    r.compliant_var_m2[0],
+                    r.rigid_var_m2[0],
+                    b.compliant_total_m2[0],
+                    b.rigid_total_m2[0],
+                ),
+                cell(r.compliant_var_m2[1], b.compliant_total_m2[1]),
+                cell(r.rigid_var_m2[1], b.rigid_total_m2[1]),
+                ratio(
+                    r.compliant_var_m2[1],
+                    r.rigid_var_m2[1],
+                    b.compliant_total_m2[1],
+                    b.rigid_total_m2[1],
+                ),
+            ]
+        })
+        .collect();
+    rows.push([
+        "total (σ²)".into(),
+        format!("{:.1} m²", b.compliant_total_m2[0]),
+        format!("{:.1} m²", b.rigid_total_m2[0]),
+        format!(
+            "{:.3}",
+            (b.compliant_total_m2[0] / b.rigid_total_m2[0].max(f64::MIN_POSITIVE)).sqrt()
+        ),
+        format!("{:.1} m²", b.compliant_total_m2[1]),
+        format!("{:.1} m²", b.rigid_total_m2[1]),
+        format!(
+            "{:.3}",
+            (b.compliant_total_m2[1] / b.rigid_total_m2[1].max(f64::MIN_POSITIVE)).sqrt()
+        ),
+    ]);
+    rows
+}
+
+/// The budget as a markdown section.
+pub fn budget_markdown(b: &Budget) -> String {
+    let mut md = String::from(
+        "## Error budget
+
+Each dispersion source's share of σ² in range and in deflection, from the linear map (its inputs' block of the exact input covariance through the central-difference Jacobian, averaged over a sample's rounds); the non-linear remainder is the run's σ² minus the linear rows. The ratio columns are the source's σ on the compliant launcher over the rigid one: what the launcher does to that source.
+
+| source | σ² range, compliant | σ² range, rigid | ratio | σ² deflection, compliant | σ² deflection, rigid | ratio |
+|---|---|---|---|---|---|---|
+",
+    );
+    for r in budget_rows(b) {
+        let _ = writeln!(md, "| {} |", r.join(" | "));
+    }
+    if !b.no_effect.is_empty() {
+        let _ = writeln!(
+            md,
+            "
+Sources with no effect on either launcher (a zero column of the Jacobian): {}.",
+            b.no_effect.join(", ")
+        );
+    }
+    md.push('\n');
+    md
+}
+
 pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &str) -> String {
     let id = &result.identity;
     let mut md = String::new();
@@ -391,10 +514,9 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
     }
     let _ = writeln!(
         md,
-        "\nRange is along the launch azimuth from the launcher, deflection across it (positive to the right); angles are metres over the nominal range {:.1} m (NATO mils: 6400 per circle). Intervals are {:.0} % seeded percentile bootstrap intervals over the samples ({} replicates).\n",
+        "\nRange is along the launch azimuth from the launcher, deflection across it (positive to the right); angles are metres over the nominal range {:.1} m (NATO mils: 6400 per circle). {}\n",
         id.nominal.range_m,
-        100.0 * id.bootstrap.level,
-        id.bootstrap.replicates
+        estimator_text(result)
     );
     let _ = writeln!(
         md,
@@ -416,6 +538,26 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
         "| CEP about the MPI, unpaired interval (as if the launchers had flown different rockets) | {} |",
         opt_iv(&r.cep_unpaired)
     );
+    if let Some(f) = &result.flown {
+        let _ = writeln!(
+            md,
+            "\nThe flown patterns' own statistics, before the control variate's correction: compliant CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; rigid CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; the surrogate on the same draws: compliant CEP {:.2} m, σ deflection {:.2} m; rigid CEP {:.2} m, σ deflection {:.2} m.",
+            f.compliant.cep_m,
+            f.compliant.sigma_range_m,
+            f.compliant.sigma_deflection_m,
+            f.rigid.cep_m,
+            f.rigid.sigma_range_m,
+            f.rigid.sigma_deflection_m,
+            f.compliant_surrogate.cep_m,
+            f.compliant_surrogate.sigma_deflection_m,
+            f.rigid_surrogate.cep_m,
+            f.rigid_surrogate.sigma_deflection_m
+        );
+    }
+    if let Some(b) = &result.budget {
+        let _ = writeln!(md);
+        md.push_str(&budget_markdown(b));
+    }
     let _ = writeln!(
         md,
         "\n## Figures\n\n![Impact scatter](scatter.svg)\n\n![CEP and σ against sample count](convergence.svg)\n\n![Range histogram](range_histogram.svg)\n\n![Deflection histogram](deflection_histogram.svg)\n"

@@ -35,6 +35,9 @@ struct SolveJson<'a> {
     slices: &'a [Slice],
     #[serde(skip_serializing_if = "Option::is_none")]
     montecarlo: Option<&'a MonteCarloResult>,
+    /// The optimum on an independent sample set (the next seed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    out_of_sample: Option<&'a MonteCarloResult>,
     basis: &'a str,
     /// The rigid reference the ratio is taken to.
     reference: &'a Reference,
@@ -58,6 +61,7 @@ pub fn to_json(
         ideal_launch: report.ideal_launch.as_ref(),
         slices: &report.slices,
         montecarlo: report.montecarlo.as_ref(),
+        out_of_sample: report.out_of_sample.as_ref(),
         basis: obj.spec().basis.name(),
         reference: obj.reference(),
         variables: &report.variables,
@@ -208,7 +212,27 @@ pub fn write_all(
         salvo_table(&mut md, o);
     }
     if let Some(m) = &report.montecarlo {
+        let _ = writeln!(md, "### Monte Carlo at the optimum\n");
         montecarlo_table(&mut md, m);
+        if let Some(b) = &m.budget {
+            md.push_str(
+                &super::montecarlo::budget_markdown(b)
+                    .replace("## Error budget", "### Error budget at the optimum"),
+            );
+        }
+    }
+    if let Some(m) = &report.out_of_sample {
+        let _ = writeln!(
+            md,
+            "### Out-of-sample check\n\nThe optimum was chosen on samples 0 … {} of seed {}; the same design scored on the independent sample set of seed {}:\n",
+            m.identity.samples.saturating_sub(1),
+            m.identity.seed.wrapping_sub(1),
+            m.identity.seed
+        );
+        montecarlo_table(&mut md, m);
+        for line in straddles_one(m) {
+            let _ = writeln!(md, "{line}\n");
+        }
     }
     let _ = writeln!(md, "## Every distinct local optimum\n\n| # | design | ratio | max violation | start | evaluations |\n|---|---|---|---|---|---|");
     for (i, o) in r.optima.iter().enumerate() {
@@ -378,18 +402,39 @@ pub fn write_all(
 
 /// The Monte Carlo statistics of the optimum beside its rigid reference, with 95 % bootstrap
 /// intervals, in metres and mrad at the nominal range.
+/// A sentence for each compliant/rigid ratio whose interval includes 1.
+pub fn straddles_one(m: &MonteCarloResult) -> Vec<String> {
+    let r = &m.ratio;
+    [
+        ("CEP about the MPI", &r.cep),
+        ("CEP about the aim", &r.cep_aim),
+        ("σ range", &r.sigma_range),
+        ("σ deflection", &r.sigma_deflection),
+    ]
+    .iter()
+    .filter_map(|(name, i)| {
+        i.filter(|i| i.low <= 1.0 && 1.0 <= i.high).map(|i| {
+            format!(
+                "The {name} ratio's interval [{:.3}, {:.3}] includes 1: on these samples the design is not distinguishable from the rigid launcher in that statistic.",
+                i.low, i.high
+            )
+        })
+    })
+    .collect()
+}
+
 fn montecarlo_table(md: &mut String, m: &MonteCarloResult) {
     let id = &m.identity;
     let _ = writeln!(
         md,
-        "### Monte Carlo at the optimum\n\n{} samples ({} flown, {} failed), end {}, nominal range {:.1} m; {} % bootstrap intervals ({} replicates).\n",
+        "{} samples of seed {} ({} flown, {} failed), end {}, nominal range {:.1} m. {}\n",
         m.samples_done,
+        id.seed,
         m.samples_flown,
         m.failures.len(),
         id.end,
         id.nominal.range_m,
-        100.0 * id.bootstrap.level,
-        id.bootstrap.replicates
+        super::montecarlo::estimator_text(m)
     );
     let _ = writeln!(
         md,

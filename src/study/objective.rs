@@ -18,8 +18,14 @@ use crate::analysis::direction::{
     has_independent_parts, independent_sampled, independent_shortcut, robust, rotated, Robust,
 };
 use crate::analysis::measure::{Dispersion, Measure, PatternMeasure};
-use crate::analysis::montecarlo::{FixedPatterns, FixedStats, MonteCarlo, Side, Statistic};
+use crate::analysis::montecarlo::estimate::corrected;
+use crate::analysis::montecarlo::inputs::InputSpace;
+use crate::analysis::montecarlo::linear::{ReferenceStats, SideMap};
+use crate::analysis::montecarlo::{
+    FixedPatterns, FixedStats, MonteCarlo, PatternStats, ReferenceInputs, Side, Statistic,
+};
 use crate::analysis::pattern::{fire, MotionStats};
+use crate::model::dispersion::Estimator;
 use crate::model::scenario::Scenario;
 use crate::numerics::ErrorKind;
 use crate::optimize::{DesignObjective, Evaluated, ObjectiveFailure, Variable};
@@ -90,6 +96,16 @@ pub struct ScenarioObjective {
     /// The rigid launcher of the problem as written, flown once: the fixed reference of
     /// `design.basis = "rigid_reference"`.
     reference: Reference,
+    /// The control variate's inputs, built once: the same draws for every design.
+    control: Mutex<Option<Arc<Control>>>,
+}
+
+/// What every design of a control-variate Monte Carlo objective shares: the input space,
+/// its reference sample and the inputs u of samples 0 … n − 1.
+pub struct Control {
+    pub space: InputSpace,
+    pub refs: ReferenceInputs,
+    pub inputs: Vec<Vec<f64>>,
 }
 
 /// The rigid reference's measure (and what a report shows of it).
@@ -108,6 +124,9 @@ pub struct Reference {
     pub montecarlo_side: Option<Arc<Side>>,
     #[serde(skip)]
     pub montecarlo_nominal_m: [f64; 2],
+    /// Its linear map and the map's reference statistics (a control-variate objective).
+    #[serde(skip)]
+    pub montecarlo_map: Option<Arc<(SideMap, ReferenceStats)>>,
 }
 
 fn design_error(x: &[f64], kind: ErrorKind, e: impl std::fmt::Display) -> ObjectiveFailure {
@@ -133,6 +152,7 @@ impl ScenarioObjective {
             rigid_cache: Mutex::new(Vec::new()),
             rigid_samples: Mutex::new(Vec::new()),
             reference: Reference::default(),
+            control: Mutex::new(None),
         };
         obj.reference = obj.fly_reference()?;
         match obj.spec.objective {
@@ -247,6 +267,9 @@ impl ScenarioObjective {
             Dispersion::MonteCarlo(stat) => {
                 let mc = MonteCarlo::reusing(&self.doc, Some(&self.base))
                     .map_err(|e| reference_error(&e))?;
+                mc.spec()
+                    .check_samples(self.spec.montecarlo_samples, "design.montecarlo.n")
+                    .map_err(|e| StudyError::field("design.montecarlo.n", e))?;
                 let side = mc.side(self.spec.montecarlo_samples, true);
                 let flown: Vec<[f64; 2]> = side
                     .iter()
@@ -254,10 +277,24 @@ impl ScenarioObjective {
                     .flatten()
                     .copied()
                     .collect();
+                let aim = mc.nominal().rigid_m;
+                let mut measure = stat.of(&flown, aim);
+                let mut map = None;
+                if mc.spec().estimator == Estimator::ControlVariate {
+                    let control = self.control(&mc).map_err(|e| reference_error(&e))?;
+                    let m = mc
+                        .side_map(&control.space, true)
+                        .map_err(|e| reference_error(&e))?;
+                    let r = m.reference(&control.space, Some(&control.refs), aim);
+                    let hat = surrogate_side(&control, &m, &side);
+                    measure = measure - stat.of(&hat, aim) + reference_value(stat, &r);
+                    map = Some(Arc::new((m, r)));
+                }
                 Reference {
-                    measure: stat.of(&flown, mc.nominal().rigid_m),
+                    measure,
                     montecarlo_side: Some(Arc::new(side)),
-                    montecarlo_nominal_m: mc.nominal().rigid_m,
+                    montecarlo_nominal_m: aim,
+                    montecarlo_map: map,
                     ..Reference::default()
                 }
             }
@@ -543,6 +580,18 @@ impl ScenarioObjective {
         Ok(MonteCarlo::reusing(&self.doc_at(x)?, Some(&self.base))?)
     }
 
+    /// The Monte Carlo of a design on another seed (the out-of-sample check).
+    pub fn montecarlo_at_seed(&self, x: &[f64], seed: u64) -> Result<MonteCarlo, StudyError> {
+        let mut d = self.doc_at(x)?;
+        d.set_value("dispersion.seed", toml::Value::Integer(seed as i64))?;
+        Ok(MonteCarlo::reusing(&d, Some(&self.base))?)
+    }
+
+    /// The control variate's reference sample, when the objective has one.
+    pub fn control_refs(&self) -> Option<Arc<Control>> {
+        self.control.lock().ok().and_then(|c| c.clone())
+    }
+
     /// A Monte Carlo design: the statistic over the fixed sample set from this launcher, over
     /// the same from its rigid reference (common random numbers: the same samples on both,
     /// and for every design).
@@ -576,7 +625,12 @@ impl ScenarioObjective {
                 ),
             ));
         }
-        let stats = FixedStats::of(&mc, &pairs, rigid_nominal);
+        let mut stats = FixedStats::of(&mc, &pairs, rigid_nominal);
+        if mc.spec().estimator == Estimator::ControlVariate {
+            stats = self
+                .controlled(&mc, &compliant, &rigid, stats, rigid_nominal)
+                .map_err(|e| design_error(&xs, e.kind(), e))?;
+        }
         let (measure, rigid_measure) = stats.values(stat);
         let ratio = measure / rigid_measure;
         if !ratio.is_finite() {
@@ -599,6 +653,93 @@ impl ScenarioObjective {
             },
             failure: None,
             failure_kind: None,
+        })
+    }
+}
+
+/// The surrogate points of a side's flown samples (the failed ones left out).
+fn surrogate_side(control: &Control, map: &SideMap, side: &Side) -> Vec<[f64; 2]> {
+    let mean = control.space.means();
+    side.iter()
+        .zip(&control.inputs)
+        .filter(|(s, _)| s.is_ok())
+        .flat_map(|(_, u)| map.predict(u, &mean))
+        .collect()
+}
+
+/// The reference value of `stat` for ŷ.
+fn reference_value(stat: Statistic, r: &ReferenceStats) -> f64 {
+    match stat {
+        Statistic::Cep => r.cep_m,
+        Statistic::CepAim => r.cep_aim_m,
+        Statistic::SigmaRange => r.sigma_range_m,
+        Statistic::SigmaDeflection => r.sigma_deflection_m,
+        Statistic::EllipseArea => r.ellipse.area_m2,
+    }
+}
+
+impl ScenarioObjective {
+    /// The control variate's shared inputs, built on first use.
+    fn control(&self, mc: &MonteCarlo) -> Result<Arc<Control>, StudyError> {
+        if let Some(c) = self.control.lock().ok().and_then(|c| c.clone()) {
+            return Ok(c);
+        }
+        let space = mc.input_space();
+        let refs = ReferenceInputs::new(mc.spec(), &space);
+        let inputs = (0..self.spec.montecarlo_samples)
+            .map(|i| space.values(&mc.draw(i)))
+            .collect();
+        let c = Arc::new(Control {
+            space,
+            refs,
+            inputs,
+        });
+        if let Ok(mut slot) = self.control.lock() {
+            if slot.is_none() {
+                *slot = Some(Arc::clone(&c));
+            }
+        }
+        Ok(c)
+    }
+
+    /// A design's fixed-set statistics corrected by the control variate: this design's linear
+    /// map (2p flights), the rigid reference's from the reference when the basis is fixed.
+    fn controlled(
+        &self,
+        mc: &MonteCarlo,
+        compliant: &Side,
+        rigid: &Side,
+        stats: FixedStats,
+        aim: [f64; 2],
+    ) -> Result<FixedStats, StudyError> {
+        let control = self.control(mc)?;
+        let cmap = mc.side_map(&control.space, false)?;
+        let cref = cmap.reference(&control.space, Some(&control.refs), aim);
+        let rmap = match (self.spec.basis, &self.reference.montecarlo_map) {
+            (DesignBasis::RigidReference, Some(m)) => Arc::clone(m),
+            _ => {
+                let m = mc.side_map(&control.space, true)?;
+                let r = m.reference(&control.space, Some(&control.refs), aim);
+                Arc::new((m, r))
+            }
+        };
+        // Both sides' surrogate points over the samples flown on both.
+        let both: Side = compliant
+            .iter()
+            .zip(rigid)
+            .map(|(c, r)| match (c, r) {
+                (Ok(c), Ok(_)) => Ok(c.clone()),
+                _ => Err(String::new()),
+            })
+            .collect();
+        let ch = surrogate_side(&control, &cmap, &both);
+        let rh = surrogate_side(&control, &rmap.0, &both);
+        let hc = PatternStats::of(&ch, mc.nominal().compliant_m, aim);
+        let hr = PatternStats::of(&rh, aim, aim);
+        Ok(FixedStats {
+            compliant: corrected(&stats.compliant, &hc, &cref),
+            rigid: corrected(&stats.rigid, &hr, &rmap.1),
+            ..stats
         })
     }
 }

@@ -13,7 +13,10 @@ use super::{Study, StudyError};
 use crate::analysis::deviation::Deviation;
 use crate::analysis::ideal::{ideal_launch, IdealLaunch};
 use crate::analysis::measure::Dispersion;
-use crate::analysis::montecarlo::{Bootstrap, MonteCarloResult, SampleRecord};
+use crate::analysis::montecarlo::{
+    Bootstrap, MonteCarlo, MonteCarloResult, ReferenceInputs, SampleRecord,
+};
+use crate::model::dispersion::Estimator;
 use crate::optimize::slices::{slices, Band, Slice};
 use crate::optimize::solve::{solve as search, SolveResult};
 use crate::optimize::SolveObserver;
@@ -47,6 +50,8 @@ pub struct SolveReport {
     pub montecarlo: Option<MonteCarloResult>,
     #[serde(skip)]
     pub montecarlo_records: Vec<SampleRecord>,
+    /// The optimum scored again on an independent sample set (the next seed).
+    pub out_of_sample: Option<MonteCarloResult>,
 }
 
 /// The objective stays within this fraction of the optimum over the tolerance band.
@@ -154,22 +159,19 @@ pub fn solve(
             Err(e) => ideal_error = Some(e.to_string()),
         }
     }
-    let (mut montecarlo, mut montecarlo_records) = (None, Vec::new());
+    let (mut montecarlo, mut montecarlo_records, mut out_of_sample) = (None, Vec::new(), None);
     if !result.interrupted && matches!(spec.objective, Dispersion::MonteCarlo(_)) {
         let mc = objective.montecarlo_at(&result.best.x)?;
-        let n = spec.montecarlo_samples;
-        let records = mc.run(0..n, stop, &|| {});
-        let bootstrap = Bootstrap {
-            seed: mc.spec().seed,
-            ..Bootstrap::default()
-        };
-        let interrupted = records.len() < n;
-        montecarlo = Some(MonteCarloResult::of(
-            mc.identity(n, bootstrap),
-            &records,
-            interrupted,
-        ));
+        let refs = objective.control_refs();
+        let (m, records) = optimum_montecarlo(&mc, spec.montecarlo_samples, refs.as_deref(), stop)?;
+        montecarlo = Some(m);
         montecarlo_records = records;
+        // Out of sample: the optimum chosen on samples 0 … n − 1 of its seed, scored again on
+        // an independent set (the next seed: every sample's stream differs).
+        let seed = mc.spec().seed.wrapping_add(1) % (i64::MAX as u64);
+        let other = objective.montecarlo_at_seed(&result.best.x, seed)?;
+        let (m, _) = optimum_montecarlo(&other, spec.montecarlo_samples, refs.as_deref(), stop)?;
+        out_of_sample = Some(m);
     }
     let slices = if result.interrupted || !with_slices {
         Vec::new()
@@ -243,5 +245,45 @@ pub fn solve(
         nominal_jump,
         montecarlo,
         montecarlo_records,
+        out_of_sample,
     })
+}
+
+/// The optimum's Monte Carlo over samples 0 … n − 1, with its linear map (the error budget;
+/// the control variate's surrogate, on the objective's reference sample when it has one).
+fn optimum_montecarlo(
+    mc: &MonteCarlo,
+    n: usize,
+    control: Option<&super::objective::Control>,
+    stop: &AtomicBool,
+) -> Result<(MonteCarloResult, Vec<SampleRecord>), StudyError> {
+    let records = mc.run(0..n, stop, &|| {});
+    let bootstrap = Bootstrap {
+        seed: mc.spec().seed,
+        ..Bootstrap::default()
+    };
+    let interrupted = records.len() < n;
+    let mut identity = mc.identity(n, bootstrap);
+    if !mc.input_space().is_empty() {
+        let own;
+        let refs = match (mc.spec().estimator, control) {
+            (Estimator::ControlVariate, Some(c)) => Some(&c.refs),
+            (Estimator::ControlVariate, None) => {
+                own = ReferenceInputs::new(mc.spec(), &mc.input_space());
+                Some(&own)
+            }
+            _ => None,
+        };
+        match mc.linear_model(refs) {
+            Ok(l) => identity.linear = Some(l),
+            Err(e) if refs.is_some() => return Err(e.into()),
+            Err(e) => identity.warnings.push(format!(
+                "no error budget: the linear map could not be formed ({e})"
+            )),
+        }
+    }
+    Ok((
+        MonteCarloResult::of(identity, &records, interrupted),
+        records,
+    ))
 }

@@ -16,9 +16,9 @@ use super::stats::{quantile, Statistic};
 use crate::numerics::random;
 
 /// Separates the bootstrap streams from the samples' streams.
-const BOOTSTRAP_SALT: u64 = 0xB007_57A9_0000_0001;
+pub(super) const BOOTSTRAP_SALT: u64 = 0xB007_57A9_0000_0001;
 /// The second side of an unpaired ratio.
-const UNPAIRED_SALT: u64 = 0xB007_57A9_0000_0002;
+pub(super) const UNPAIRED_SALT: u64 = 0xB007_57A9_0000_0002;
 
 /// A point estimate with its percentile interval.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,7 +76,7 @@ impl Default for Bootstrap {
 /// The indices of one replicate of `n` points in samples of `cluster` consecutive points: the
 /// samples drawn with replacement, each contributing all its points (with `cluster` = 1, n
 /// points drawn with replacement).
-fn resample(n: usize, cluster: usize, rng: &mut random::Stream, out: &mut Vec<usize>) {
+pub(super) fn resample(n: usize, cluster: usize, rng: &mut random::Stream, out: &mut Vec<usize>) {
     out.clear();
     let c = cluster.max(1);
     if c == 1 || !n.is_multiple_of(c) {
@@ -90,14 +90,14 @@ fn resample(n: usize, cluster: usize, rng: &mut random::Stream, out: &mut Vec<us
     }
 }
 
-fn gather(points: &[[f64; 2]], idx: &[usize], out: &mut Vec<[f64; 2]>) {
+pub(super) fn gather(points: &[[f64; 2]], idx: &[usize], out: &mut Vec<[f64; 2]>) {
     out.clear();
     out.extend(idx.iter().map(|&i| points[i]));
 }
 
 impl Bootstrap {
     /// A degenerate interval (too few samples to resample).
-    fn point(&self, value: f64) -> Interval {
+    pub(super) fn point(&self, value: f64) -> Interval {
         Interval {
             value,
             low: value,
@@ -106,7 +106,7 @@ impl Bootstrap {
         }
     }
 
-    fn interval(&self, value: f64, mut reps: Vec<f64>) -> Interval {
+    pub(super) fn interval(&self, value: f64, mut reps: Vec<f64>) -> Interval {
         reps.retain(|x| x.is_finite());
         let a = 0.5 * (1.0 - self.level);
         let low = quantile(&mut reps, a);
@@ -115,6 +115,23 @@ impl Bootstrap {
             value,
             low,
             high,
+            level: self.level,
+        }
+    }
+
+    /// The percentile interval of `reps` moved so that their median falls on `value`: for a
+    /// smoothed bootstrap, whose replicates scatter about the smoothed statistic rather than
+    /// about the estimate (the spread is the estimate's, the centre is not).
+    pub(super) fn interval_centred(&self, value: f64, mut reps: Vec<f64>) -> Interval {
+        reps.retain(|x| x.is_finite());
+        let a = 0.5 * (1.0 - self.level);
+        let mid = quantile(&mut reps, 0.5);
+        let low = quantile(&mut reps, a);
+        let high = quantile(&mut reps, 1.0 - a);
+        Interval {
+            value,
+            low: value + (low - mid),
+            high: value + (high - mid),
             level: self.level,
         }
     }

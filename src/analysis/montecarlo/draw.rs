@@ -11,9 +11,12 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::dispersion::{DispersionSpec, LaunchVariation, RoundVariation, WindTolerance};
+use crate::model::dispersion::{
+    DispersionSpec, LaunchVariation, RoundVariation, Sampling, WindTolerance,
+};
 use crate::numerics::distribution::Distribution;
 use crate::numerics::random::{self, Stream};
+use crate::numerics::sampling::owen_sobol;
 
 /// Every draw of one sample.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,30 +28,71 @@ pub struct SampleDraw {
     pub keys: Vec<f64>,
 }
 
-fn opt(d: &Option<Distribution>, rng: &mut Stream) -> f64 {
-    d.as_ref().map_or(0.0, |d| d.sample(rng))
+/// Where a sample's uniforms come from: its pseudo-random stream, or its point of an
+/// Owen-scrambled Sobol' sequence (one coordinate per draw, in the fixed draw order).
+enum Source {
+    Random(Stream),
+    Sobol { seed: u64, point: u64, dim: u32 },
 }
 
-/// A magnitude with its uniform direction (the direction is drawn only with the magnitude).
-fn vector(d: &Option<Distribution>, rng: &mut Stream) -> (f64, f64) {
-    match d {
-        None => (0.0, 0.0),
-        Some(d) => {
-            let m = d.sample(rng);
-            (m, 2.0 * PI * random::uniform(rng))
+/// Separates the Sobol' scrambles' seeds from every other stream of the run.
+const SOBOL_SALT: u64 = 0x50B0_1F00_D5EE_D001;
+
+impl Source {
+    /// Sample `index` of a run of `scrambles` scrambles: point index / scrambles of scramble
+    /// index mod scrambles, whose seed is a pure function of (seed, scramble).
+    fn sobol(seed: u64, index: u64, scrambles: usize) -> Source {
+        let k = scrambles.max(1) as u64;
+        let mut rng = random::stream(seed ^ SOBOL_SALT, index % k);
+        Source::Sobol {
+            seed: rand_core::Rng::next_u64(&mut rng),
+            point: index / k,
+            dim: 0,
+        }
+    }
+
+    fn uniform(&mut self) -> f64 {
+        match self {
+            Source::Random(r) => random::uniform(r),
+            Source::Sobol { seed, point, dim } => {
+                let u = owen_sobol(*seed, *point, *dim);
+                *dim += 1;
+                u
+            }
+        }
+    }
+
+    fn draw(&mut self, d: &Distribution) -> f64 {
+        match self {
+            Source::Random(r) => d.sample(r),
+            Source::Sobol { .. } => d.quantile(self.uniform()),
         }
     }
 }
 
-/// The draws of round `round` of sample `index`.
-pub fn round_draw(spec: &DispersionSpec, index: u64, round: u64) -> RoundVariation {
-    let mut rng = random::substream(spec.seed, index, round);
-    let (misalignment_rad, misalignment_dir_rad) = vector(&spec.thrust_misalignment_rad, &mut rng);
-    let (thrust_offset_m, thrust_offset_dir_rad) = vector(&spec.thrust_offset_m, &mut rng);
-    let (imbalance_rad, imbalance_dir_rad) = vector(&spec.dynamic_imbalance_rad, &mut rng);
-    let (cg_offset_m, cg_offset_dir_rad) = vector(&spec.cg_offset_m, &mut rng);
+fn opt(d: &Option<Distribution>, src: &mut Source) -> f64 {
+    d.as_ref().map_or(0.0, |d| src.draw(d))
+}
+
+/// A magnitude with its uniform direction (the direction is drawn only with the magnitude).
+fn vector(d: &Option<Distribution>, src: &mut Source) -> (f64, f64) {
+    match d {
+        None => (0.0, 0.0),
+        Some(d) => {
+            let m = src.draw(d);
+            (m, 2.0 * PI * src.uniform())
+        }
+    }
+}
+
+/// One round's draws from `src`.
+fn round_from(spec: &DispersionSpec, src: &mut Source) -> RoundVariation {
+    let (misalignment_rad, misalignment_dir_rad) = vector(&spec.thrust_misalignment_rad, src);
+    let (thrust_offset_m, thrust_offset_dir_rad) = vector(&spec.thrust_offset_m, src);
+    let (imbalance_rad, imbalance_dir_rad) = vector(&spec.dynamic_imbalance_rad, src);
+    let (cg_offset_m, cg_offset_dir_rad) = vector(&spec.cg_offset_m, src);
     let roll_rad = if spec.roll_at_ignition_uniform {
-        2.0 * PI * random::uniform(&mut rng)
+        2.0 * PI * src.uniform()
     } else {
         0.0
     };
@@ -62,20 +106,26 @@ pub fn round_draw(spec: &DispersionSpec, index: u64, round: u64) -> RoundVariati
         cg_offset_m,
         cg_offset_dir_rad,
         roll_rad,
-        impulse_scale: 1.0 + opt(&spec.impulse_scale, &mut rng),
-        burn_time_scale: 1.0 + opt(&spec.burn_time_scale, &mut rng),
-        drag_scale: 1.0 + opt(&spec.drag_scale, &mut rng),
-        normal_force_scale: 1.0 + opt(&spec.normal_force_scale, &mut rng),
+        impulse_scale: 1.0 + opt(&spec.impulse_scale, src),
+        burn_time_scale: 1.0 + opt(&spec.burn_time_scale, src),
+        drag_scale: 1.0 + opt(&spec.drag_scale, src),
+        normal_force_scale: 1.0 + opt(&spec.normal_force_scale, src),
     }
 }
 
-/// Every draw of sample `index` for a scenario firing `rounds` rounds.
+/// Every draw of sample `index` for a scenario firing `rounds` rounds. Random sampling: the
+/// launch-level items from `stream(seed, index)`, round j's from `substream(seed, index, j)`.
+/// Sobol' sampling: one point whose coordinates are taken in the same order, the launch-level
+/// items first, then each round's.
 pub fn sample_draw(spec: &DispersionSpec, index: u64, rounds: usize) -> SampleDraw {
-    let mut rng = random::stream(spec.seed, index);
-    let elevation_error_rad = opt(&spec.elevation_error_rad, &mut rng);
-    let azimuth_error_rad = opt(&spec.azimuth_error_rad, &mut rng);
-    let frequency_scale = 1.0 + opt(&spec.launcher_frequency_scale, &mut rng);
-    let damping_scale = 1.0 + opt(&spec.launcher_damping_scale, &mut rng);
+    let mut src = match spec.sampling {
+        Sampling::Random => Source::Random(random::stream(spec.seed, index)),
+        Sampling::Sobol { scrambles } => Source::sobol(spec.seed, index, scrambles),
+    };
+    let elevation_error_rad = opt(&spec.elevation_error_rad, &mut src);
+    let azimuth_error_rad = opt(&spec.azimuth_error_rad, &mut src);
+    let frequency_scale = 1.0 + opt(&spec.launcher_frequency_scale, &mut src);
+    let damping_scale = 1.0 + opt(&spec.launcher_damping_scale, &mut src);
     let wind_mps = match &spec.wind {
         None => [0.0; 3],
         Some(WindTolerance::PerAxis {
@@ -83,20 +133,29 @@ pub fn sample_draw(spec: &DispersionSpec, index: u64, rounds: usize) -> SampleDr
             y_mps,
             z_mps,
         }) => [
-            opt(x_mps, &mut rng),
-            opt(y_mps, &mut rng),
-            opt(z_mps, &mut rng),
+            opt(x_mps, &mut src),
+            opt(y_mps, &mut src),
+            opt(z_mps, &mut src),
         ],
         Some(WindTolerance::UniformDirection { speed_mps }) => {
-            let v = speed_mps.sample(&mut rng);
-            let (s, c) = (2.0 * PI * random::uniform(&mut rng)).sin_cos();
+            let v = src.draw(speed_mps);
+            let (s, c) = (2.0 * PI * src.uniform()).sin_cos();
             [v * c, v * s, 0.0]
         }
     };
     let keys = spec
         .keys
         .iter()
-        .map(|k| k.nominal + k.distribution.sample(&mut rng))
+        .map(|k| k.nominal + src.draw(&k.distribution))
+        .collect();
+    let rounds = (0..rounds as u64)
+        .map(|j| match src {
+            Source::Random(_) => round_from(
+                spec,
+                &mut Source::Random(random::substream(spec.seed, index, j)),
+            ),
+            Source::Sobol { .. } => round_from(spec, &mut src),
+        })
         .collect();
     SampleDraw {
         launch: LaunchVariation {
@@ -106,9 +165,7 @@ pub fn sample_draw(spec: &DispersionSpec, index: u64, rounds: usize) -> SampleDr
             damping_scale,
             wind_mps,
         },
-        rounds: (0..rounds as u64)
-            .map(|j| round_draw(spec, index, j))
-            .collect(),
+        rounds,
         keys,
     }
 }
@@ -212,6 +269,7 @@ mod tests {
                 speed_mps: Distribution::Rayleigh { sigma: 2.0 },
             }),
             keys: Vec::new(),
+            ..DispersionSpec::empty()
         }
     }
 
@@ -229,5 +287,29 @@ mod tests {
         let d = sample_draw(&s, 5, 3);
         assert_ne!(d.rounds[0], d.rounds[1]);
         assert_eq!(d.launch.wind_mps[2], 0.0);
+    }
+
+    /// Sobol' draws are pure functions of (seed, index) as well, keep the first rounds' draws
+    /// when a problem has more rounds, and stratify every coordinate within a scramble: the
+    /// first 64 points of scramble 0 put one elevation error in each 1/64 of its CDF.
+    #[test]
+    fn sobol_draws_are_pure_and_stratified() {
+        let s = DispersionSpec {
+            sampling: Sampling::Sobol { scrambles: 4 },
+            ..spec()
+        };
+        assert_eq!(sample_draw(&s, 5, 3), sample_draw(&s, 5, 3));
+        assert_eq!(
+            sample_draw(&s, 5, 3).rounds[..2],
+            sample_draw(&s, 5, 2).rounds[..2]
+        );
+        let mut cells: Vec<usize> = (0..64u64)
+            .map(|k| {
+                let e = sample_draw(&s, 4 * k, 1).launch.elevation_error_rad;
+                (crate::numerics::distribution::normal_cdf(e / 1e-3) * 64.0) as usize
+            })
+            .collect();
+        cells.sort();
+        assert_eq!(cells, (0..64).collect::<Vec<_>>());
     }
 }

@@ -13,19 +13,26 @@
 //! any thread count, or shards merged give the same bytes.
 
 pub mod bootstrap;
+pub mod budget;
 pub mod draw;
+pub mod estimate;
 pub mod fixed;
+pub mod inputs;
+pub mod linear;
 pub mod run;
 pub mod shard;
 pub mod stats;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::dispersion::DispersionSpec;
+use crate::model::dispersion::{DispersionSpec, Estimator, Sampling};
+use estimate::{Paired, Surrogate};
 
 pub use bootstrap::{Bootstrap, Interval};
+pub use budget::Budget;
 pub use draw::SampleDraw;
 pub use fixed::{FixedPatterns, FixedStats, Side};
+pub use linear::{LinearModel, ReferenceInputs};
 pub use run::{MonteCarlo, Nominal, Outcome, RoundOutcome, SampleRecord};
 pub use stats::{PatternStats, Statistic, RAD_PER_MIL};
 
@@ -49,6 +56,10 @@ pub struct RunIdentity {
     /// The problem's warnings (doubtful-but-legal input), carried into every output.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// The linear map of the end point over the drawn inputs (the error budget's, and the
+    /// control variate's surrogate), both launchers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear: Option<LinearModel>,
 }
 
 /// A statistic in angular form: metres over the nominal range.
@@ -147,6 +158,23 @@ pub struct MonteCarloResult {
     pub rigid: LauncherPattern,
     pub ratio: Ratios,
     pub convergence: Vec<ConvergencePoint>,
+    /// The flown patterns' plain statistics, when the estimates above are corrected by the
+    /// control variate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flown: Option<FlownStats>,
+    /// Each dispersion source's share of σ² (when the run has its linear map).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<Budget>,
+}
+
+/// The plain statistics of the flown patterns (beside the control-variate estimates).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FlownStats {
+    pub compliant: PatternStats,
+    pub rigid: PatternStats,
+    /// The surrogate's statistics on the same draws.
+    pub compliant_surrogate: PatternStats,
+    pub rigid_surrogate: PatternStats,
 }
 
 /// The end points of the flown samples, in sample order: (compliant, rigid).
@@ -164,14 +192,7 @@ pub fn end_points(records: &[SampleRecord]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     (c, r)
 }
 
-fn pattern(
-    pts: &[[f64; 2]],
-    nominal: [f64; 2],
-    aim: [f64; 2],
-    range_m: f64,
-    iv: &[Interval; 5],
-) -> LauncherPattern {
-    let stats = PatternStats::of(pts, nominal, aim);
+fn pattern(stats: PatternStats, range_m: f64, iv: &[Interval; 5]) -> LauncherPattern {
     let a = |m| Angular::of(m, range_m);
     LauncherPattern {
         sigma_range: a(stats.sigma_range_m),
@@ -205,10 +226,36 @@ fn convergence_counts(n: usize) -> Vec<usize> {
     v
 }
 
+/// The surrogate end points of the flown samples, in sample order: (compliant, rigid).
+pub fn surrogate_points(
+    l: &LinearModel,
+    records: &[SampleRecord],
+) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let mut c = Vec::new();
+    let mut r = Vec::new();
+    for rec in records {
+        if let Outcome::Flown { rounds } = &rec.outcome {
+            let (pc, pr) = l.predict(&l.inputs.values(&rec.draw));
+            c.extend(pc.into_iter().take(rounds.len()));
+            r.extend(pr.into_iter().take(rounds.len()));
+        }
+    }
+    (c, r)
+}
+
 /// The paired interval of the CEP ratio over the flown samples of `records`.
 pub fn cep_ratio(records: &[SampleRecord], nominal: &Nominal, b: &Bootstrap) -> Option<Interval> {
     let (c, r) = end_points(records);
-    b.ratio_paired(Statistic::Cep, &c, nominal.compliant_m, &r, nominal.rigid_m)
+    Paired {
+        compliant: &c,
+        rigid: &r,
+        aim: nominal.rigid_m,
+        surrogate: None,
+        scrambles: None,
+        cluster: b.cluster,
+    }
+    .intervals(b)
+    .ratio[0]
 }
 
 impl MonteCarloResult {
@@ -251,7 +298,45 @@ impl MonteCarloResult {
         // Both launchers are laid on the same aim: the rigid reference's nominal point (the
         // nominal arguments of a bootstrap serve the CEP about the aim only).
         let aim = nominal.rigid_m;
-        let all = b.pair(&c, aim, &r, aim);
+        let spec = &identity.dispersion;
+        let cv = spec.estimator == Estimator::ControlVariate;
+        let linear = identity.linear.as_ref();
+        let (ch, rh) = match (cv, linear) {
+            (true, Some(l)) => surrogate_points(l, records),
+            _ => (Vec::new(), Vec::new()),
+        };
+        let flown_samples: Vec<usize> = records
+            .iter()
+            .filter(|r| matches!(r.outcome, Outcome::Flown { .. }))
+            .map(|r| r.index)
+            .collect();
+        let scrambles = match spec.sampling {
+            Sampling::Random => None,
+            Sampling::Sobol { scrambles } => Some(scrambles),
+        };
+        let paired = |k: usize| Paired {
+            compliant: &c[..k],
+            rigid: &r[..k],
+            aim,
+            surrogate: match (cv, linear) {
+                (true, Some(l)) => Some(Surrogate {
+                    compliant: &ch[..k],
+                    rigid: &rh[..k],
+                    compliant_reference: &l.compliant_reference,
+                    rigid_reference: &l.rigid_reference,
+                }),
+                _ => None,
+            },
+            scrambles: scrambles.map(|count| {
+                let cl = b.cluster.max(1);
+                (
+                    flown_samples[..k / cl].iter().map(|i| i % count).collect(),
+                    count,
+                )
+            }),
+            cluster: b.cluster,
+        };
+        let all = paired(c.len()).intervals(&b);
         // The convergence figure: intervals after the first k rounds flown (fewer replicates:
         // a figure, not a result).
         let fig = Bootstrap {
@@ -264,7 +349,7 @@ impl MonteCarloResult {
             .into_iter()
             .map(|k| k * cluster)
             .map(|k| {
-                let p = fig.pair(&c[..k], aim, &r[..k], aim);
+                let p = paired(k).intervals(&fig);
                 ConvergencePoint {
                     n: k,
                     cep_m: p.a[0],
@@ -274,14 +359,44 @@ impl MonteCarloResult {
                 }
             })
             .collect();
+        let plain_c = PatternStats::of(&c, nominal.compliant_m, aim);
+        let plain_r = PatternStats::of(&r, nominal.rigid_m, aim);
+        let (stats_c, stats_r, flown) = match (cv, linear) {
+            (true, Some(l)) => {
+                let hc = PatternStats::of(&ch, nominal.compliant_m, aim);
+                let hr = PatternStats::of(&rh, nominal.rigid_m, aim);
+                (
+                    estimate::corrected(&plain_c, &hc, &l.compliant_reference),
+                    estimate::corrected(&plain_r, &hr, &l.rigid_reference),
+                    Some(FlownStats {
+                        compliant: plain_c,
+                        rigid: plain_r,
+                        compliant_surrogate: hc,
+                        rigid_surrogate: hr,
+                    }),
+                )
+            }
+            _ => (plain_c, plain_r, None),
+        };
+        let budget = linear.filter(|_| !c.is_empty()).map(|l| {
+            Budget::of(
+                &l.inputs,
+                &l.compliant,
+                &l.rigid,
+                [stats_c.sigma_range_m, stats_c.sigma_deflection_m],
+                [stats_r.sigma_range_m, stats_r.sigma_deflection_m],
+            )
+        });
         MonteCarloResult {
             samples_done: done,
             samples_flown: done - failures.len(),
             rounds_flown: c.len(),
             interrupted,
             too_many_failures,
-            compliant: pattern(&c, nominal.compliant_m, aim, nominal.range_m, &all.a),
-            rigid: pattern(&r, nominal.rigid_m, aim, nominal.range_m, &all.b),
+            compliant: pattern(stats_c, nominal.range_m, &all.a),
+            rigid: pattern(stats_r, nominal.range_m, &all.b),
+            flown,
+            budget,
             ratio: Ratios {
                 cep: all.ratio[0],
                 cep_aim: all.ratio[1],

@@ -14,6 +14,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::draw::{sample_draw, SampleDraw};
+use super::inputs::InputSpace;
+use super::linear::{side_map, LinearModel, ReferenceInputs, SideMap};
 use crate::analysis::AnalysisError;
 use crate::model::dispersion::DispersionSpec;
 use crate::model::scenario::{EndCondition, Scenario};
@@ -85,6 +87,8 @@ pub struct MonteCarlo {
     /// A generic key changes the rail: each sample resolves its own.
     rail_per_sample: bool,
     nominal: Nominal,
+    /// The problem's launcher is already rigid: its rigid twin is the same flight, flown once.
+    already_rigid: bool,
 }
 
 /// The end point of a round in (range, deflection) about the launcher: range along the launch
@@ -154,7 +158,9 @@ impl MonteCarlo {
             range_m: c[0].hypot(c[1]),
         };
         let rail_per_sample = spec.keys.iter().any(|k| k.key.starts_with("rail."));
+        let already_rigid = problem.scenario.rigid() == problem.scenario;
         Ok(MonteCarlo {
+            already_rigid,
             doc: doc.clone(),
             problem,
             spec,
@@ -168,6 +174,68 @@ impl MonteCarlo {
 
     pub fn spec(&self) -> &DispersionSpec {
         &self.spec
+    }
+
+    /// The problem's launcher is already rigid (its rigid reference is the same flight).
+    pub fn already_rigid(&self) -> bool {
+        self.already_rigid
+    }
+
+    /// The drawn inputs of this problem.
+    pub fn input_space(&self) -> InputSpace {
+        InputSpace::new(
+            &self.spec,
+            &self.problem.scenario.rocket.imperfection,
+            self.rounds,
+        )
+    }
+
+    /// The end points of the rounds flying inputs `u` from one launcher.
+    pub fn fly_inputs(
+        &self,
+        space: &InputSpace,
+        u: &[f64],
+        rigid: bool,
+    ) -> Result<Vec<[f64; 2]>, String> {
+        let draw = space.draw_at(u);
+        let sim = self.simulator(&draw).map_err(|e| e.to_string())?;
+        let sim = if rigid { sim.rigid() } else { sim };
+        let ripple = sim.ripple(0, false).map_err(|e| e.to_string())?;
+        Ok(points(&ripple, self.azimuth_rad))
+    }
+
+    /// One launcher's linear map (2p flights; the rigid one is the compliant one when the
+    /// launcher is already rigid).
+    pub fn side_map(&self, space: &InputSpace, rigid: bool) -> Result<SideMap, AnalysisError> {
+        side_map(space, rigid && !self.already_rigid, &|u| {
+            self.fly_inputs(space, u, rigid)
+        })
+        .map_err(|e| AnalysisError::setting("dispersion", e.0))
+    }
+
+    /// The linear model of the run: both maps and, with `refs` (the control variate), the
+    /// reference statistics the estimator is corrected towards.
+    pub fn linear_model(
+        &self,
+        refs: Option<&ReferenceInputs>,
+    ) -> Result<LinearModel, AnalysisError> {
+        let space = self.input_space();
+        let compliant = self.side_map(&space, false)?;
+        let rigid = if self.already_rigid {
+            compliant.clone()
+        } else {
+            self.side_map(&space, true)?
+        };
+        let aim = self.nominal.rigid_m;
+        Ok(LinearModel {
+            compliant_reference: compliant.reference(&space, refs, aim),
+            rigid_reference: rigid.reference(&space, refs, aim),
+            reference_points: refs.map_or(0, |r| r.points),
+            rigid_is_compliant: self.already_rigid,
+            inputs: space,
+            compliant,
+            rigid,
+        })
     }
 
     pub fn problem(&self) -> &Problem {
@@ -209,6 +277,7 @@ impl MonteCarlo {
             dispersion: self.spec.clone(),
             description: self.problem.description.clone(),
             warnings: self.problem.warnings.clone(),
+            linear: None,
         }
     }
 
@@ -263,12 +332,19 @@ impl MonteCarlo {
             Ok(r) => r,
             Err(e) => return fail("compliant", e.into()),
         };
-        let rigid = match sim.rigid().ripple(index, false) {
-            Ok(r) => r,
-            Err(e) => return fail("rigid", e.into()),
+        // An already rigid launcher is its own rigid reference: one flight serves both.
+        let rigid_owned;
+        let rigid = if self.already_rigid {
+            &compliant
+        } else {
+            rigid_owned = match sim.rigid().ripple(index, false) {
+                Ok(r) => r,
+                Err(e) => return fail("rigid", e.into()),
+            };
+            &rigid_owned
         };
         let pc = points(&compliant, self.azimuth_rad);
-        let pr = points(&rigid, self.azimuth_rad);
+        let pr = points(rigid, self.azimuth_rad);
         let rounds = compliant
             .rounds
             .iter()
@@ -303,7 +379,11 @@ impl MonteCarlo {
     pub fn end_points_on(&self, index: usize, rigid: bool) -> Result<Vec<[f64; 2]>, String> {
         let draw = self.draw(index);
         let sim = self.simulator(&draw).map_err(|e| e.to_string())?;
-        let sim = if rigid { sim.rigid() } else { sim };
+        let sim = if rigid && !self.already_rigid {
+            sim.rigid()
+        } else {
+            sim
+        };
         let ripple = sim.ripple(index, false).map_err(|e| e.to_string())?;
         Ok(points(&ripple, self.azimuth_rad))
     }

@@ -6,7 +6,7 @@
 
 use serde::Deserialize;
 
-use crate::model::dispersion::{DispersionSpec, KeyTolerance, WindTolerance};
+use crate::model::dispersion::{DispersionSpec, Estimator, KeyTolerance, Sampling, WindTolerance};
 use crate::numerics::distribution::Distribution;
 use crate::problem::check::num;
 use crate::problem::error::{ProblemError, R};
@@ -125,7 +125,28 @@ pub struct RawDispersion {
     pub wind: Option<RawWind>,
     #[serde(default, rename = "key")]
     pub keys: Vec<RawKey>,
+    #[serde(default)]
+    pub estimator: Estimator,
+    #[serde(default)]
+    pub sampling: RawSampling,
+    #[serde(default)]
+    pub scrambles: Option<u64>,
 }
+
+/// `dispersion.sampling`.
+#[derive(Deserialize, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RawSampling {
+    #[default]
+    Random,
+    Sobol,
+}
+
+/// Independent scrambles of a Sobol' run unless `dispersion.scrambles` says otherwise: the
+/// replicates of its intervals (t with 7 degrees of freedom: 2.36 against the normal 1.96).
+pub const DEFAULT_SCRAMBLES: u64 = 8;
+/// The range of `dispersion.scrambles`.
+pub const SCRAMBLES_RANGE: (u64, u64) = (4, 256);
 
 fn one() -> u64 {
     1
@@ -380,7 +401,41 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
             }
         }),
     };
+    let sampling = match (d.sampling, d.scrambles) {
+        (RawSampling::Random, Some(k)) => {
+            return Err(ProblemError::field(
+                "dispersion.scrambles",
+                format!("value {k}: scrambles are for dispersion.sampling = \"sobol\" (random draws have none)"),
+            ))
+        }
+        (RawSampling::Random, None) => Sampling::Random,
+        (RawSampling::Sobol, k) => {
+            let k = k.unwrap_or(DEFAULT_SCRAMBLES);
+            let (lo, hi) = SCRAMBLES_RANGE;
+            if !(lo..=hi).contains(&k) {
+                return Err(ProblemError::field(
+                    "dispersion.scrambles",
+                    format!("value {k} is outside the allowed range [{lo}, {hi}]"),
+                ));
+            }
+            Sampling::Sobol {
+                scrambles: k as usize,
+            }
+        }
+    };
+    if let Err(e) = {
+        let probe = DispersionSpec {
+            estimator: d.estimator,
+            sampling,
+            ..DispersionSpec::empty()
+        };
+        probe.check_samples(d.samples as usize, "dispersion.samples")
+    } {
+        return Err(ProblemError::field("dispersion.samples", e));
+    }
     let spec = DispersionSpec {
+        estimator: d.estimator,
+        sampling,
         seed: d.seed,
         samples: d.samples as usize,
         max_failure_fraction: mff,

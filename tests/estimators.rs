@@ -1,0 +1,204 @@
+//! The variance-reduced Monte Carlo estimators (docs/design.md §1.6.2): the 95 % intervals of
+//! plain sampling, the control variate, randomised QMC and both combined cover the truth
+//! 92–98 % of the time on an analytic map with a known mild non-linearity and non-normal
+//! inputs, over 400 fixed seeds each.
+//!
+//! The map (both launchers, metres): range and deflection linear in an elevation error
+//! (normal), a drag deviation (uniform), an impulse deviation (truncated normal, asymmetric
+//! bounds: skewed) and the two components of a thrust misalignment (Rayleigh magnitude with a
+//! uniform roll), plus quadratic terms in the misalignment's magnitude and the impulse and a
+//! bilinear elevation × drag term, which together put about 3 % of σ² range and 2 % of σ²
+//! deflection outside the linear map. The truth is a plain sample of 2²¹ points of the same
+//! map (its own relative error ≈ 0.05 %, against interval half-widths of 1–6 %).
+//!
+//! With 400 seeds the coverage of a true 95 % interval has a standard deviation of 1.1 %, so
+//! 92–98 % is ±2.75 of them; the seeds are fixed, so the test is deterministic.
+
+use launchopt::analysis::montecarlo::draw::sample_draw;
+use launchopt::analysis::montecarlo::estimate::{Paired, Surrogate};
+use launchopt::analysis::montecarlo::inputs::InputSpace;
+use launchopt::analysis::montecarlo::linear::{side_map, ReferenceInputs};
+use launchopt::analysis::montecarlo::{Bootstrap, Statistic};
+use launchopt::model::dispersion::{DispersionSpec, Sampling};
+use launchopt::model::imperfection::Imperfection;
+use launchopt::numerics::distribution::Distribution;
+use rayon::prelude::*;
+
+fn spec(seed: u64, sampling: Sampling) -> DispersionSpec {
+    DispersionSpec {
+        seed,
+        elevation_error_rad: Some(Distribution::Normal { sigma: 1e-3 }),
+        drag_scale: Some(Distribution::Uniform {
+            low: -0.03,
+            high: 0.03,
+        }),
+        impulse_scale: Some(Distribution::TruncatedNormal {
+            sigma: 0.01,
+            low: -0.02,
+            high: 0.03,
+        }),
+        thrust_misalignment_rad: Some(Distribution::Rayleigh { sigma: 5e-4 }),
+        roll_at_ignition_uniform: true,
+        sampling,
+        ..DispersionSpec::empty()
+    }
+}
+
+/// Input order of [`InputSpace`]: elevation, misalignment α_y, α_z, impulse, drag.
+fn map(u: &[f64], rigid: bool) -> [f64; 2] {
+    let (e, ay, az, k, d) = (
+        u[0] / 1e-3,
+        u[1] / 5e-4,
+        u[2] / 5e-4,
+        u[3] / 0.01,
+        u[4] / 0.0173,
+    );
+    let g = if rigid { 1.6 } else { 1.0 };
+    let a2 = ay * ay + az * az;
+    [
+        5000.0
+            + 10.0 * e
+            + 8.0 * d
+            + 12.0 * k
+            + 6.0 * g * ay
+            + 1.2 * k * k
+            + 1.5 * e * d
+            + 0.8 * g * a2,
+        3.0 * e + 9.0 * g * az - 4.0 * g * ay + 0.5 * g * a2 + 0.4 * e * d,
+    ]
+}
+
+struct Truth {
+    cep: [f64; 2],
+    sigma_deflection: [f64; 2],
+}
+
+fn truth(space: &InputSpace) -> Truth {
+    let s = spec(987_654, Sampling::Random);
+    let n = 1usize << 21;
+    let (c, r): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..n as u64)
+        .into_par_iter()
+        .map(|i| {
+            let u = space.values(&sample_draw(&s, i, 1));
+            (map(&u, false), map(&u, true))
+        })
+        .unzip();
+    Truth {
+        cep: [
+            Statistic::Cep.of(&c, [0.0; 2]),
+            Statistic::Cep.of(&r, [0.0; 2]),
+        ],
+        sigma_deflection: [
+            Statistic::SigmaDeflection.of(&c, [0.0; 2]),
+            Statistic::SigmaDeflection.of(&r, [0.0; 2]),
+        ],
+    }
+}
+
+#[test]
+fn every_estimators_intervals_cover_the_truth() {
+    let space = InputSpace::new(&spec(1, Sampling::Random), &Imperfection::default(), 1);
+    assert_eq!(space.len(), 5, "{:?}", space.inputs);
+    let t = truth(&space);
+    let fc = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![map(u, false)]) };
+    let fr = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![map(u, true)]) };
+    let mc = side_map(&space, false, &fc).unwrap();
+    let mr = side_map(&space, true, &fr).unwrap();
+    let refs = ReferenceInputs::new(&spec(1, Sampling::Random), &space);
+    let aim = [5000.0, 0.0];
+    let (rc, rr) = (
+        mc.reference(&space, Some(&refs), aim),
+        mr.reference(&space, Some(&refs), aim),
+    );
+    let n = 256;
+    let scrambles = 8;
+    let b = Bootstrap {
+        replicates: 400,
+        ..Bootstrap::default()
+    };
+    let mean = space.means();
+    let mut bad = Vec::new();
+    for (name, cv, sobol) in [
+        ("plain", false, false),
+        ("control variate", true, false),
+        ("sobol", false, true),
+        ("control variate + sobol", true, true),
+    ] {
+        let seeds = 400u64;
+        let hits: Vec<[(f64, f64, f64); 4]> = (0..seeds)
+            .into_par_iter()
+            .map(|k| {
+                let sampling = if sobol {
+                    Sampling::Sobol { scrambles }
+                } else {
+                    Sampling::Random
+                };
+                let s = spec(10_000 + k, sampling);
+                let us: Vec<Vec<f64>> = (0..n as u64)
+                    .map(|i| space.values(&sample_draw(&s, i, 1)))
+                    .collect();
+                let c: Vec<[f64; 2]> = us.iter().map(|u| map(u, false)).collect();
+                let r: Vec<[f64; 2]> = us.iter().map(|u| map(u, true)).collect();
+                let ch: Vec<[f64; 2]> = us.iter().map(|u| mc.predict(u, &mean)[0]).collect();
+                let rh: Vec<[f64; 2]> = us.iter().map(|u| mr.predict(u, &mean)[0]).collect();
+                let bk = Bootstrap { seed: k, ..b };
+                let p = {
+                    Paired {
+                        compliant: &c,
+                        rigid: &r,
+                        aim,
+                        surrogate: cv.then_some(Surrogate {
+                            compliant: &ch,
+                            rigid: &rh,
+                            compliant_reference: &rc,
+                            rigid_reference: &rr,
+                        }),
+                        scrambles: sobol
+                            .then(|| ((0..n).map(|i| i % scrambles).collect(), scrambles)),
+                        cluster: 1,
+                    }
+                    .intervals(&bk)
+                };
+                let v = |i: &launchopt::analysis::montecarlo::Interval| (i.value, i.low, i.high);
+                let none = (f64::NAN, f64::NAN, f64::NAN);
+                [
+                    v(&p.a[0]),
+                    v(&p.a[3]),
+                    p.ratio[0].as_ref().map_or(none, v),
+                    p.ratio[3].as_ref().map_or(none, v),
+                ]
+            })
+            .collect();
+        let truths = [
+            t.cep[0],
+            t.sigma_deflection[0],
+            t.cep[0] / t.cep[1],
+            t.sigma_deflection[0] / t.sigma_deflection[1],
+        ];
+        for (j, what) in ["CEP", "σ deflection", "CEP ratio", "σ deflection ratio"]
+            .iter()
+            .enumerate()
+        {
+            let x = truths[j];
+            let cover =
+                hits.iter().filter(|h| h[j].1 <= x && x <= h[j].2).count() as f64 / seeds as f64;
+            let m = hits.iter().map(|h| h[j].0).sum::<f64>() / seeds as f64;
+            let sd = (hits.iter().map(|h| (h[j].0 - m).powi(2)).sum::<f64>() / (seeds - 1) as f64)
+                .sqrt();
+            let hw = hits.iter().map(|h| 0.5 * (h[j].2 - h[j].1)).sum::<f64>() / seeds as f64;
+            eprintln!(
+                "{name}: {what}: truth {x:.5}, mean estimate {m:.5} (bias {:+.2} sd), sd {sd:.3e}, mean half-width {hw:.3e} (= {:.2} sd), coverage {:.1} %",
+                (m - x) / sd,
+                hw / sd,
+                100.0 * cover
+            );
+            if !(0.92..=0.98).contains(&cover) {
+                bad.push(format!(
+                    "{name}: the 95 % interval of the {what} covers the truth {:.1} % of the time (allowed 92–98 %)",
+                    100.0 * cover
+                ));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
