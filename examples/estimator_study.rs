@@ -189,7 +189,7 @@ fn main() {
             "## {name}\n\nTruth {tv:.5} (± {:.5}).\n",
             0.5 * (th - tl)
         );
-        let _ = writeln!(md, "| estimator, n = {N} | mean estimate | sd over seeds | mean 95 % half-width | coverage of the truth | efficiency (plain variance / its variance, equal flights) |\n|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| estimator, n = {N} | mean estimate | sd over seeds | mean 95 % half-width | coverage of the truth | efficiency (plain variance / its variance, same n) |\n|---|---|---|---|---|---|");
         let sd_of = |xs: &[f64]| {
             let m = xs.iter().sum::<f64>() / xs.len() as f64;
             let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64;
@@ -224,7 +224,12 @@ fn main() {
             md,
             "\nPlain sampling at n = {N_PLAIN_LONG}: mean 95 % half-width {hw_long:.5}; control variate + RQMC at n = {N}: {cv_rqmc_hw:.5} ({}).\n",
             if cv_rqmc_hw <= hw_long {
-                format!("no wider: {:.1}× fewer flights for the same precision at least", N_PLAIN_LONG as f64 / N as f64)
+                format!(
+                    "no wider, from {:.1}× fewer samples — {:.1}× fewer flights with the {} Jacobian flights counted",
+                    N_PLAIN_LONG as f64 / N as f64,
+                    (2 * N_PLAIN_LONG) as f64 / (2 * N + sh.cmap.flights + sh.rmap.flights) as f64,
+                    sh.cmap.flights + sh.rmap.flights
+                )
             } else {
                 "wider".to_string()
             }

@@ -202,3 +202,177 @@ fn every_estimators_intervals_cover_the_truth() {
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+const MC: &str = "problems/cochran1980_montecarlo.toml";
+
+fn launchopt() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("launchopt").unwrap()
+}
+
+fn files_of(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().to_string(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Control variate on Sobol' draws: the same bytes for 1 and 2 threads and for 3 shards
+/// merged (each shard carries the same linear map); the budget, the estimator and the flown
+/// patterns' own statistics are in montecarlo.json and montecarlo.md.
+#[test]
+fn control_variate_with_sobol_is_deterministic_across_threads_and_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let sets = [
+        "--set",
+        "dispersion.estimator=\"control_variate\"",
+        "--set",
+        "dispersion.sampling=\"sobol\"",
+        "--set",
+        "dispersion.scrambles=4",
+    ];
+    let run = |args: &[&str]| {
+        launchopt()
+            .args(["montecarlo", MC, "--n", "32", "--bootstrap", "100"])
+            .args(sets)
+            .args(args)
+            .assert()
+            .success();
+    };
+    run(&["--threads", "1", "--out", t.join("one").to_str().unwrap()]);
+    run(&["--threads", "2", "--out", t.join("two").to_str().unwrap()]);
+    let one = files_of(&t.join("one"));
+    assert_eq!(one, files_of(&t.join("two")));
+    let mut shards = Vec::new();
+    for k in 0..3 {
+        let f = t.join(format!("s{k}.json"));
+        run(&["--shard", &format!("{k}/3"), "--out", f.to_str().unwrap()]);
+        shards.push(f.to_str().unwrap().to_string());
+    }
+    let merged = t.join("merged");
+    launchopt()
+        .args(["merge", merged.to_str().unwrap()])
+        .args(&shards)
+        .assert()
+        .success();
+    assert_eq!(one, files_of(&merged));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(t.join("one/montecarlo.json")).unwrap()).unwrap();
+    assert_eq!(json["dispersion"]["estimator"], "control_variate");
+    assert!(json["budget"]["rows"].as_array().unwrap().len() >= 13);
+    assert!(json["flown"]["compliant"]["cep_m"].as_f64().unwrap() > 0.0);
+    assert_eq!(json["linear"]["reference_points"], 1 << 20);
+    let md = std::fs::read_to_string(t.join("one/montecarlo.md")).unwrap();
+    assert!(
+        md.contains("## Error budget") && md.contains("non-linear remainder"),
+        "{md}"
+    );
+    assert!(
+        md.contains("control variate") && md.contains("Student-t"),
+        "{md}"
+    );
+    let text =
+        String::from_utf8_lossy(&std::fs::read(t.join("one/montecarlo.json")).unwrap()).to_string();
+    assert!(
+        !text.contains("NaN") && !text.contains("null"),
+        "no NaN or null in the output"
+    );
+}
+
+/// The plain estimator on random draws writes its budget too, and its statistics are the
+/// flown pattern's (the estimator changes nothing of them).
+#[test]
+fn the_plain_run_has_a_budget_and_its_own_statistics() {
+    let out = launchopt()
+        .args(["montecarlo", MC, "--n", "40", "--bootstrap", "50"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        s.contains("error budget") && s.contains("dynamic_imbalance_rad"),
+        "{s}"
+    );
+    assert!(s.contains("Estimator plain"), "{s}");
+}
+
+/// Bad estimator input: an unknown estimator or sampling, scrambles without Sobol', too few
+/// samples for the estimator (the minimum named) — each exit 2 naming the key, nothing
+/// written; a Jacobian flight that fails names the input and the side of the mean.
+#[test]
+fn bad_estimator_input_names_the_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("o");
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--set", "dispersion.estimator=\"fancy\""],
+            "dispersion.estimator",
+        ),
+        (
+            &["--set", "dispersion.sampling=\"halton\""],
+            "dispersion.sampling",
+        ),
+        (&["--set", "dispersion.scrambles=8"], "dispersion.scrambles"),
+        (
+            &[
+                "--set",
+                "dispersion.sampling=\"sobol\"",
+                "--set",
+                "dispersion.scrambles=2",
+            ],
+            "dispersion.scrambles",
+        ),
+        (
+            &[
+                "--set",
+                "dispersion.estimator=\"control_variate\"",
+                "--n",
+                "10",
+            ],
+            "at least 16",
+        ),
+        (
+            &["--set", "dispersion.sampling=\"sobol\"", "--n", "20"],
+            "at least 32",
+        ),
+    ];
+    for (args, expect) in cases {
+        let out = launchopt()
+            .args(["montecarlo", MC, "--out", out_dir.to_str().unwrap()])
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(!out_dir.exists(), "{args:?} wrote output");
+    }
+    // A drawn detent force whose +σ flight never releases: named, on the control variate.
+    let p = tmp.path().join("detent.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "base = {:?}\n[dispersion]\nestimator = \"control_variate\"\n[[dispersion.key]]\nkey = \"rail.detent_force_n\"\ndistribution = \"uniform\"\nlow = 0.0\nhigh = 150000.0\n",
+            std::fs::canonicalize(MC).unwrap()
+        ),
+    )
+    .unwrap();
+    let out = launchopt()
+        .args(["montecarlo", p.to_str().unwrap(), "--n", "20"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("Jacobian flight with rail.detent_force_n") && err.contains("mean +"),
+        "{err}"
+    );
+}

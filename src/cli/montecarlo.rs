@@ -89,11 +89,14 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
     ] {
         let s = &p.stats;
         println!(
-            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
+            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   CEP about the aim {:.2} m [{:.2}, {:.2}]   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
             s.cep_m,
             p.intervals.cep.low,
             p.intervals.cep.high,
             p.cep.mrad,
+            s.cep_aim_m,
+            p.intervals.cep_aim.low,
+            p.intervals.cep_aim.high,
             s.sigma_range_m,
             s.sigma_deflection_m,
             s.bias_m[0],
@@ -101,9 +104,10 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         );
     }
     println!(
-        "  compliant / rigid: CEP {} (paired; unpaired {})   σ range {}   σ deflection {}",
+        "  compliant / rigid: CEP {} (paired; unpaired {})   CEP about the aim {}   σ range {}   σ deflection {}",
         interval_text(&r.ratio.cep),
         interval_text(&r.ratio.cep_unpaired),
+        interval_text(&r.ratio.cep_aim),
         interval_text(&r.ratio.sigma_range),
         interval_text(&r.ratio.sigma_deflection)
     );

@@ -286,6 +286,12 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             "  Monte Carlo at the optimum (the fixed sample set flown again, every record kept):"
         );
         super::montecarlo::print_summary(m);
+        for line in crate::report::solve::proxy_lines(
+            report,
+            spec.variables.first().map(|v| v.key.as_str()),
+        ) {
+            println!("  {line}");
+        }
         if let Some(o) = &report.out_of_sample {
             println!(
                 "  out-of-sample check: the same optimum on the independent samples of seed {}:",

@@ -162,13 +162,86 @@ fn us1976(z_m: f64) -> Air {
     while i + 1 < LAYERS.len() && h > LAYERS[i + 1].0 {
         i += 1;
     }
-    let (t_base, p_base) = bases[i];
-    let (t, p) = layer(t_base, p_base, LAYERS[i].1, h - LAYERS[i].0);
+    let (t_base, _) = bases[i];
+    // Temperature exactly linear in h within a layer (US-1976 eq. 23); the pressure from the
+    // layer's table ([`pressure_tables`]).
+    let t = t_base + LAYERS[i].1 * (h - LAYERS[i].0);
+    let p = pressure_tables()[i].at(h);
     Air {
         density_kgm3: p / (R_AIR * t),
         temperature_k: t,
         speed_of_sound_mps: speed_of_sound(t),
     }
+}
+
+/// Node spacing of the pressure tables, geopotential m (at most; each layer divides its
+/// height into equal cells).
+const TABLE_STEP_M: f64 = 25.0;
+/// The lowest geopotential altitude tabulated (below −5 km geometric).
+const TABLE_BOTTOM_M: f64 = -5_100.0;
+
+/// One layer's pressure against geopotential altitude at equal steps: p and dp/dh =
+/// −g₀ p / (R T) (the hydrostatic equation, US-1976 eq. 31) at every node, from the exact
+/// layer formula ([`layer`]), interpolated by cubic Hermite. Within a layer p is smooth (the
+/// kinks of the temperature profile are at the layer bases, which are nodes), with a scale
+/// height H ≥ 6.3 km: the interpolation error is below (Δ/H)⁴/384 ≈ 1e-12 relative
+/// (`tests::pressure_tables_match_the_layer_formula` measures it). It replaces a `powf` per
+/// call: the largest single cost of a flight's right-hand side (reports/performance.md).
+struct PressureTable {
+    h0: f64,
+    step: f64,
+    p: Vec<f64>,
+    dp: Vec<f64>,
+}
+
+impl PressureTable {
+    #[inline]
+    fn at(&self, h: f64) -> f64 {
+        let x = ((h - self.h0) / self.step).max(0.0);
+        let k = (x as usize).min(self.p.len() - 2);
+        let u = x - k as f64;
+        let (p0, p1) = (self.p[k], self.p[k + 1]);
+        let (m0, m1) = (self.dp[k] * self.step, self.dp[k + 1] * self.step);
+        let u2 = u * u;
+        let u3 = u2 * u;
+        (2.0 * u3 - 3.0 * u2 + 1.0) * p0
+            + (u3 - 2.0 * u2 + u) * m0
+            + (-2.0 * u3 + 3.0 * u2) * p1
+            + (u3 - u2) * m1
+    }
+}
+
+/// The pressure table of every layer (built once).
+fn pressure_tables() -> &'static [PressureTable; 7] {
+    static TABLES: std::sync::OnceLock<[PressureTable; 7]> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let bases = layer_bases();
+        std::array::from_fn(|i| {
+            let (hb, lapse) = LAYERS[i];
+            let lo = if i == 0 { TABLE_BOTTOM_M } else { hb };
+            let hi = if i + 1 < LAYERS.len() {
+                LAYERS[i + 1].0
+            } else {
+                TOP_GEOPOTENTIAL_M
+            };
+            let cells = ((hi - lo) / TABLE_STEP_M).ceil().max(1.0) as usize;
+            let step = (hi - lo) / cells as f64;
+            let (t_b, p_b) = bases[i];
+            let (mut p, mut dp) = (Vec::with_capacity(cells + 1), Vec::with_capacity(cells + 1));
+            for k in 0..=cells {
+                let h = lo + step * k as f64;
+                let (t, pk) = layer(t_b, p_b, lapse, h - hb);
+                p.push(pk);
+                dp.push(-G0 * pk / (R_AIR * t));
+            }
+            PressureTable {
+                h0: lo,
+                step,
+                p,
+                dp,
+            }
+        })
+    })
 }
 
 /// Base temperature and pressure of every layer, from the sea-level values up through the
@@ -267,6 +340,27 @@ mod tests {
             assert!(r < last && r > 0.0);
             last = r;
         }
+    }
+
+    /// The tabulated pressure against the layer formula it replaces, every 7.3 m from −5 km to
+    /// 84.85 km geopotential: relative error below 1e-11 (measured: see the message).
+    #[test]
+    fn pressure_tables_match_the_layer_formula() {
+        let bases = layer_bases();
+        let mut worst: f64 = 0.0;
+        let mut h = -5_000.0;
+        while h < TOP_GEOPOTENTIAL_M {
+            let mut i = 0;
+            while i + 1 < LAYERS.len() && h > LAYERS[i + 1].0 {
+                i += 1;
+            }
+            let (_, exact) = layer(bases[i].0, bases[i].1, LAYERS[i].1, h - LAYERS[i].0);
+            let table = pressure_tables()[i].at(h);
+            worst = worst.max((table / exact - 1.0).abs());
+            h += 7.3;
+        }
+        assert!(worst < 1e-11, "largest relative pressure error {worst:e}");
+        eprintln!("largest relative pressure error of the tables: {worst:e}");
     }
 
     #[test]

@@ -71,12 +71,24 @@ pub const OWEN_SOBOL_POINTS: u64 = 1 << 16;
 /// dimensions past the crate's 256 and points past its 2¹⁶ continue in fresh, independent
 /// sequences (its documented seeding work-around). A pure function of (seed, index, dim).
 pub fn owen_sobol(seed: u64, index: u64, dim: u32) -> f64 {
-    use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev};
+    owen_sobol_in(owen_block_seed(seed, index, dim), index, dim)
+}
+
+/// The 32-bit scramble seed of the block of [`owen_sobol`] that holds (index, dim): a pure
+/// function of (seed, index / 2¹⁶, dim / 256), so a caller drawing many coordinates of one
+/// point computes it once per block.
+pub fn owen_block_seed(seed: u64, index: u64, dim: u32) -> u32 {
     let block = (index / OWEN_SOBOL_POINTS)
         .wrapping_mul(0x9E37_79B9)
         .wrapping_add((dim / sobol_burley::NUM_DIMENSIONS) as u64);
     let mut rng = random::stream(seed, block);
-    let s = (rng.next_u64() >> 32) as u32;
+    (rng.next_u64() >> 32) as u32
+}
+
+/// [`owen_sobol`] with its block's seed `s` ([`owen_block_seed`]) given.
+#[inline]
+pub fn owen_sobol_in(s: u32, index: u64, dim: u32) -> f64 {
+    use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev};
     let i = (index % OWEN_SOBOL_POINTS) as u32;
     let d = dim % sobol_burley::NUM_DIMENSIONS;
     let shuffled = owen_scramble_rev(i.reverse_bits(), hash(s ^ 0x79c6_8e4a));

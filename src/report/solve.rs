@@ -38,6 +38,9 @@ struct SolveJson<'a> {
     /// The optimum on an independent sample set (the next seed).
     #[serde(skip_serializing_if = "Option::is_none")]
     out_of_sample: Option<&'a MonteCarloResult>,
+    /// The one-rocket proxy beside the Monte Carlo answer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    proxy: Option<&'a crate::study::solve::ProxyComparison>,
     basis: &'a str,
     /// The rigid reference the ratio is taken to.
     reference: &'a Reference,
@@ -62,6 +65,7 @@ pub fn to_json(
         slices: &report.slices,
         montecarlo: report.montecarlo.as_ref(),
         out_of_sample: report.out_of_sample.as_ref(),
+        proxy: report.proxy.as_ref(),
         basis: obj.spec().basis.name(),
         reference: obj.reference(),
         variables: &report.variables,
@@ -219,6 +223,13 @@ pub fn write_all(
                 &super::montecarlo::budget_markdown(b)
                     .replace("## Error budget", "### Error budget at the optimum"),
             );
+        }
+    }
+    let proxy = proxy_lines(report, obj.spec().variables.first().map(|v| v.key.as_str()));
+    if !proxy.is_empty() {
+        let _ = writeln!(md, "### The one-rocket proxy beside the impact pattern\n");
+        for line in proxy {
+            let _ = writeln!(md, "{line}\n");
         }
     }
     if let Some(m) = &report.out_of_sample {
@@ -402,6 +413,57 @@ pub fn write_all(
 
 /// The Monte Carlo statistics of the optimum beside its rigid reference, with 95 % bootstrap
 /// intervals, in metres and mrad at the nominal range.
+/// The one-rocket proxy beside the impact pattern, and what the error budget says of the gap.
+pub fn proxy_lines(report: &SolveReport, variable: Option<&str>) -> Vec<String> {
+    let (Some(p), Some(m)) = (&report.proxy, &report.montecarlo) else {
+        return Vec::new();
+    };
+    let mut out = vec![format!(
+        "The one-rocket proxy (direction-robust angular deviation of one rocket with a {:.1} mrad thrust misalignment and nothing else, at this launch): ratio {:.3} at this design.",
+        1e3 * p.misalignment_rad,
+        p.ratio_at_optimum
+    )];
+    if let (Some(x), Some(r), Some(v)) = (p.proxy_optimum_x, p.proxy_optimum_ratio, variable) {
+        out.push(format!(
+            "Optimised on the proxy alone ({} points over the range of {v}), the answer would be {} with a proxy ratio of {r:.3}.",
+            crate::study::solve::PROXY_SWEEP,
+            crate::study::buildsheet::sig(x, 4)
+        ));
+    }
+    if let Some(b) = &m.budget {
+        const OWN: [&str; 5] = [
+            "thrust_misalignment_rad",
+            "thrust_offset_m",
+            "dynamic_imbalance_rad",
+            "cg_offset_m",
+            crate::analysis::montecarlo::budget::CROSS_ROW,
+        ];
+        let (mut c, mut g) = ([0.0; 2], [0.0; 2]);
+        for row in b.rows.iter().filter(|r| OWN.contains(&r.source.as_str())) {
+            for k in 0..2 {
+                c[k] += row.compliant_var_m2[k];
+                g[k] += row.rigid_var_m2[k];
+            }
+        }
+        let ratio = |k: usize| {
+            if g[k] > 0.0 {
+                (c[k].max(0.0) / g[k]).sqrt()
+            } else {
+                f64::NAN
+            }
+        };
+        let share = |k: usize| 100.0 * g[k] / b.rigid_total_m2[k].max(f64::MIN_POSITIVE);
+        out.push(format!(
+            "Why the impact pattern's ratio is nearer 1: the launcher acts on the rocket's own imperfections (thrust misalignment, thrust-line offset, dynamic imbalance, CG offset), whose σ it scales by {:.3} in deflection and {:.3} in range (from the error budget); on the rigid launcher they hold {:.1} % of σ² deflection and {:.1} % of σ² range. The rest — impulse, drag, laying, wind, the launcher's own tolerances — the launcher cannot correct, and it dominates range.",
+            ratio(1),
+            ratio(0),
+            share(1),
+            share(0)
+        ));
+    }
+    out
+}
+
 /// A sentence for each compliant/rigid ratio whose interval includes 1.
 pub fn straddles_one(m: &MonteCarloResult) -> Vec<String> {
     let r = &m.ratio;

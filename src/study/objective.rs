@@ -18,14 +18,14 @@ use crate::analysis::direction::{
     has_independent_parts, independent_sampled, independent_shortcut, robust, rotated, Robust,
 };
 use crate::analysis::measure::{Dispersion, Measure, PatternMeasure};
-use crate::analysis::montecarlo::estimate::corrected;
+use crate::analysis::montecarlo::estimate::{corrected, with_estimates, Paired, Surrogate};
 use crate::analysis::montecarlo::inputs::InputSpace;
 use crate::analysis::montecarlo::linear::{ReferenceStats, SideMap};
 use crate::analysis::montecarlo::{
     FixedPatterns, FixedStats, MonteCarlo, PatternStats, ReferenceInputs, Side, Statistic,
 };
 use crate::analysis::pattern::{fire, MotionStats};
-use crate::model::dispersion::Estimator;
+use crate::model::dispersion::{Estimator, Sampling};
 use crate::model::scenario::Scenario;
 use crate::numerics::ErrorKind;
 use crate::optimize::{DesignObjective, Evaluated, ObjectiveFailure, Variable};
@@ -587,6 +587,38 @@ impl ScenarioObjective {
         Ok(MonteCarlo::reusing(&d, Some(&self.base))?)
     }
 
+    /// The one-rocket proxy at design `x` (docs/design.md §1.6.3): the direction-robust
+    /// angular deviation at the end condition (two-flight shortcut, Cochran 1980 §4.1) of one
+    /// rocket whose only imperfection is a thrust misalignment `alpha_rad`, over the same on
+    /// the rigid launcher — what the one-rocket objectives optimise, at this problem's launch.
+    /// Returns (ratio, compliant, rigid), rad.
+    pub fn proxy_at(&self, x: &[f64], alpha_rad: f64) -> Result<(f64, f64, f64), StudyError> {
+        let base = self.simulator_at(x)?;
+        let mut s = base.scenario().clone();
+        let imperfection = crate::model::imperfection::Imperfection {
+            alpha_y: alpha_rad,
+            ..Default::default()
+        };
+        s.rocket.imperfection = imperfection;
+        let sim = base.with_scenario(s);
+        let rms = |sim: &Simulator| -> Result<f64, SimError> {
+            let az = sim.scenario().launch.azimuth_rad;
+            let nominal = sim.nominal().run(false)?.summary;
+            let mut turned = sim.scenario().clone();
+            turned.rocket.imperfection = rotated(&imperfection, std::f64::consts::FRAC_PI_2);
+            let sq = |p: &Summary| {
+                let v = Measure::Angular.vector(&Deviation::between(&p.end, &nominal.end, az));
+                v[0] * v[0] + v[1] * v[1]
+            };
+            let p0 = sim.run(false)?.summary;
+            let p90 = sim.with_scenario(turned).run(false)?.summary;
+            Ok((0.5 * (sq(&p0) + sq(&p90))).sqrt())
+        };
+        let c = rms(&sim)?;
+        let r = rms(&sim.rigid())?;
+        Ok((c / r, c, r))
+    }
+
     /// The control variate's reference sample, when the objective has one.
     pub fn control_refs(&self) -> Option<Arc<Control>> {
         self.control.lock().ok().and_then(|c| c.clone())
@@ -626,9 +658,9 @@ impl ScenarioObjective {
             ));
         }
         let mut stats = FixedStats::of(&mc, &pairs, rigid_nominal);
-        if mc.spec().estimator == Estimator::ControlVariate {
+        if mc.spec().estimator == Estimator::ControlVariate || !mc.spec().sampling.is_random() {
             stats = self
-                .controlled(&mc, &compliant, &rigid, stats, rigid_nominal)
+                .estimated(&mc, &compliant, &rigid, stats, rigid_nominal)
                 .map_err(|e| design_error(&xs, e.kind(), e))?;
         }
         let (measure, rigid_measure) = stats.values(stat);
@@ -702,9 +734,11 @@ impl ScenarioObjective {
         Ok(c)
     }
 
-    /// A design's fixed-set statistics corrected by the control variate: this design's linear
-    /// map (2p flights), the rigid reference's from the reference when the basis is fixed.
-    fn controlled(
+    /// A design's fixed-set statistics by the problem's estimator: with the control variate,
+    /// corrected by this design's linear map (2p flights; the rigid reference's from the
+    /// reference when the basis is fixed); with Sobol' sampling, the mean of the scrambles'
+    /// estimates — the same values `montecarlo` reports for this design.
+    fn estimated(
         &self,
         mc: &MonteCarlo,
         compliant: &Side,
@@ -712,35 +746,77 @@ impl ScenarioObjective {
         stats: FixedStats,
         aim: [f64; 2],
     ) -> Result<FixedStats, StudyError> {
-        let control = self.control(mc)?;
-        let cmap = mc.side_map(&control.space, false)?;
-        let cref = cmap.reference(&control.space, Some(&control.refs), aim);
-        let rmap = match (self.spec.basis, &self.reference.montecarlo_map) {
-            (DesignBasis::RigidReference, Some(m)) => Arc::clone(m),
-            _ => {
-                let m = mc.side_map(&control.space, true)?;
-                let r = m.reference(&control.space, Some(&control.refs), aim);
-                Arc::new((m, r))
-            }
-        };
-        // Both sides' surrogate points over the samples flown on both.
-        let both: Side = compliant
+        let both: Vec<bool> = compliant
             .iter()
             .zip(rigid)
-            .map(|(c, r)| match (c, r) {
-                (Ok(c), Ok(_)) => Ok(c.clone()),
-                _ => Err(String::new()),
-            })
+            .map(|(c, r)| c.is_ok() && r.is_ok())
             .collect();
-        let ch = surrogate_side(&control, &cmap, &both);
-        let rh = surrogate_side(&control, &rmap.0, &both);
-        let hc = PatternStats::of(&ch, mc.nominal().compliant_m, aim);
-        let hr = PatternStats::of(&rh, aim, aim);
-        Ok(FixedStats {
-            compliant: corrected(&stats.compliant, &hc, &cref),
-            rigid: corrected(&stats.rigid, &hr, &rmap.1),
-            ..stats
-        })
+        let flat = |side: &Side| -> Vec<[f64; 2]> {
+            side.iter()
+                .zip(&both)
+                .filter(|(_, &b)| b)
+                .filter_map(|(s, _)| s.as_ref().ok())
+                .flatten()
+                .copied()
+                .collect()
+        };
+        let (yc, yr) = (flat(compliant), flat(rigid));
+        let cluster = mc.rounds();
+        let scrambles = match mc.spec().sampling {
+            Sampling::Random => None,
+            Sampling::Sobol { scrambles } => Some((
+                (0..both.len())
+                    .filter(|&i| both[i])
+                    .map(|i| i % scrambles)
+                    .collect::<Vec<_>>(),
+                scrambles,
+            )),
+        };
+        let mut out = stats;
+        let maps = if mc.spec().estimator == Estimator::ControlVariate {
+            let control = self.control(mc)?;
+            let cmap = mc.side_map(&control.space, false)?;
+            let cref = cmap.reference(&control.space, Some(&control.refs), aim);
+            let rmap = match (self.spec.basis, &self.reference.montecarlo_map) {
+                (DesignBasis::RigidReference, Some(m)) => Arc::clone(m),
+                _ => {
+                    let m = mc.side_map(&control.space, true)?;
+                    let r = m.reference(&control.space, Some(&control.refs), aim);
+                    Arc::new((m, r))
+                }
+            };
+            let mask: Side = compliant
+                .iter()
+                .zip(&both)
+                .map(|(c, &b)| if b { c.clone() } else { Err(String::new()) })
+                .collect();
+            let ch = surrogate_side(&control, &cmap, &mask);
+            let rh = surrogate_side(&control, &rmap.0, &mask);
+            let hc = PatternStats::of(&ch, mc.nominal().compliant_m, aim);
+            let hr = PatternStats::of(&rh, aim, aim);
+            out.compliant = corrected(&out.compliant, &hc, &cref);
+            out.rigid = corrected(&out.rigid, &hr, &rmap.1);
+            Some((ch, rh, cref, rmap))
+        } else {
+            None
+        };
+        let paired = Paired {
+            compliant: &yc,
+            rigid: &yr,
+            aim,
+            surrogate: maps.as_ref().map(|(ch, rh, cref, rmap)| Surrogate {
+                compliant: ch,
+                rigid: rh,
+                compliant_reference: cref,
+                rigid_reference: &rmap.1,
+            }),
+            scrambles,
+            cluster,
+        };
+        let (vc, vr) = paired.estimate();
+        out.compliant = with_estimates(out.compliant, vc);
+        out.rigid = with_estimates(out.rigid, vr);
+        Ok(out)
     }
 }
 

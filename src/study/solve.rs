@@ -52,6 +52,8 @@ pub struct SolveReport {
     pub montecarlo_records: Vec<SampleRecord>,
     /// The optimum scored again on an independent sample set (the next seed).
     pub out_of_sample: Option<MonteCarloResult>,
+    /// The one-rocket proxy beside the Monte Carlo answer.
+    pub proxy: Option<ProxyComparison>,
 }
 
 /// The objective stays within this fraction of the optimum over the tolerance band.
@@ -173,6 +175,10 @@ pub fn solve(
         let (m, _) = optimum_montecarlo(&other, spec.montecarlo_samples, refs.as_deref(), stop)?;
         out_of_sample = Some(m);
     }
+    let proxy = match (&montecarlo, result.interrupted) {
+        (Some(_), false) => Some(proxy_comparison(objective, &result.best.x, stop)?),
+        _ => None,
+    };
     let slices = if result.interrupted || !with_slices {
         Vec::new()
     } else {
@@ -246,6 +252,65 @@ pub fn solve(
         montecarlo,
         montecarlo_records,
         out_of_sample,
+        proxy,
+    })
+}
+
+/// The one-rocket proxy (the direction-robust angular deviation of one misaligned rocket) at
+/// the Monte Carlo optimum, and — for one design variable — the proxy's own optimum over the
+/// same range: the two answers a designer would otherwise be given.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProxyComparison {
+    /// The proxy rocket's thrust misalignment, rad (the proxy's ratio does not depend on it
+    /// while the response is linear).
+    pub misalignment_rad: f64,
+    /// The proxy's ratio at the Monte Carlo optimum.
+    pub ratio_at_optimum: f64,
+    /// The proxy's own optimum along the one design variable ([`PROXY_SWEEP`] points over its
+    /// range).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub proxy_optimum_x: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub proxy_optimum_ratio: Option<f64>,
+}
+
+/// Points of the proxy's own sweep along a single design variable.
+pub const PROXY_SWEEP: usize = 25;
+
+fn proxy_comparison(
+    objective: &ScenarioObjective,
+    x: &[f64],
+    stop: &AtomicBool,
+) -> Result<ProxyComparison, StudyError> {
+    // One milliradian: small enough for a linear response, large against round-off.
+    let alpha = 1e-3;
+    let at = objective.proxy_at(x, alpha)?.0;
+    let vars = &objective.spec().variables;
+    let (mut best_x, mut best) = (None, None);
+    if vars.len() == 1 && !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        let v = &vars[0];
+        let pts: Vec<f64> = (0..PROXY_SWEEP)
+            .map(|i| v.min + (v.max - v.min) * i as f64 / (PROXY_SWEEP - 1) as f64)
+            .collect();
+        use rayon::prelude::*;
+        let vals: Vec<Option<f64>> = pts
+            .par_iter()
+            .map(|&p| objective.proxy_at(&[p], alpha).ok().map(|r| r.0))
+            .collect();
+        for (p, r) in pts.iter().zip(vals) {
+            if let Some(r) = r.filter(|r| r.is_finite()) {
+                if best.is_none_or(|b| r < b) {
+                    best = Some(r);
+                    best_x = Some(*p);
+                }
+            }
+        }
+    }
+    Ok(ProxyComparison {
+        misalignment_rad: alpha,
+        ratio_at_optimum: at,
+        proxy_optimum_x: best_x,
+        proxy_optimum_ratio: best,
     })
 }
 

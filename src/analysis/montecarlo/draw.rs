@@ -16,7 +16,7 @@ use crate::model::dispersion::{
 };
 use crate::numerics::distribution::Distribution;
 use crate::numerics::random::{self, Stream};
-use crate::numerics::sampling::owen_sobol;
+use crate::numerics::sampling::{owen_block_seed, owen_sobol_in};
 
 /// Every draw of one sample.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,7 +32,13 @@ pub struct SampleDraw {
 /// Owen-scrambled Sobol' sequence (one coordinate per draw, in the fixed draw order).
 enum Source {
     Random(Stream),
-    Sobol { seed: u64, point: u64, dim: u32 },
+    Sobol {
+        seed: u64,
+        point: u64,
+        dim: u32,
+        /// The scramble seed of the current block of 256 dimensions.
+        block: u32,
+    },
 }
 
 /// Separates the Sobol' scrambles' seeds from every other stream of the run.
@@ -44,18 +50,29 @@ impl Source {
     fn sobol(seed: u64, index: u64, scrambles: usize) -> Source {
         let k = scrambles.max(1) as u64;
         let mut rng = random::stream(seed ^ SOBOL_SALT, index % k);
+        let seed = rand_core::Rng::next_u64(&mut rng);
+        let point = index / k;
         Source::Sobol {
-            seed: rand_core::Rng::next_u64(&mut rng),
-            point: index / k,
+            seed,
+            point,
             dim: 0,
+            block: owen_block_seed(seed, point, 0),
         }
     }
 
     fn uniform(&mut self) -> f64 {
         match self {
             Source::Random(r) => random::uniform(r),
-            Source::Sobol { seed, point, dim } => {
-                let u = owen_sobol(*seed, *point, *dim);
+            Source::Sobol {
+                seed,
+                point,
+                dim,
+                block,
+            } => {
+                if *dim > 0 && dim.is_multiple_of(sobol_burley::NUM_DIMENSIONS) {
+                    *block = owen_block_seed(*seed, *point, *dim);
+                }
+                let u = owen_sobol_in(*block, *point, *dim);
                 *dim += 1;
                 u
             }

@@ -136,6 +136,44 @@ impl Paired<'_> {
         }
     }
 
+    /// The point estimates of both launchers, in [`Statistic::ALL`] order: the (corrected)
+    /// statistics of the whole pattern, or with Sobol' sampling the mean of the scrambles'
+    /// (what the intervals are intervals of).
+    pub fn estimate(&self) -> ([f64; 5], [f64; 5]) {
+        let all = self.values(None, None);
+        let Some((of, count)) = &self.scrambles else {
+            return all;
+        };
+        let reps: Vec<Both> = self
+            .groups(of, *count)
+            .iter()
+            .map(|g| self.values(Some(g), None))
+            .collect();
+        if reps.len() < 2 {
+            return all;
+        }
+        let k = reps.len() as f64;
+        (
+            [0, 1, 2, 3, 4].map(|i| reps.iter().map(|x| x.0[i]).sum::<f64>() / k),
+            [0, 1, 2, 3, 4].map(|i| reps.iter().map(|x| x.1[i]).sum::<f64>() / k),
+        )
+    }
+
+    /// The points of each scramble (scrambles with fewer than two points left out).
+    fn groups(&self, of: &[usize], count: usize) -> Vec<Vec<usize>> {
+        let cluster = self.cluster.max(1);
+        (0..count)
+            .map(|g| {
+                of.iter()
+                    .enumerate()
+                    .filter(|(_, &s)| s == g)
+                    .flat_map(|(i, _)| i * cluster..(i + 1) * cluster)
+                    .collect()
+            })
+            .filter(|g: &Vec<usize>| g.len() >= 2)
+            .collect()
+    }
+
     /// Every interval of the pair.
     pub fn intervals(&self, b: &Bootstrap) -> PairIntervals {
         let (vc, vr) = self.values(None, None);
@@ -194,17 +232,7 @@ impl Paired<'_> {
     }
 
     fn rqmc(&self, b: &Bootstrap, of: &[usize], count: usize, (vc, vr): Both) -> PairIntervals {
-        let cluster = self.cluster.max(1);
-        let groups: Vec<Vec<usize>> = (0..count)
-            .map(|g| {
-                of.iter()
-                    .enumerate()
-                    .filter(|(_, &s)| s == g)
-                    .flat_map(|(i, _)| i * cluster..(i + 1) * cluster)
-                    .collect()
-            })
-            .filter(|g: &Vec<usize>| g.len() >= 2)
-            .collect();
+        let groups = self.groups(of, count);
         let reps: Vec<Both> = groups
             .par_iter()
             .map(|g| self.values(Some(g), None))
@@ -278,6 +306,19 @@ impl Paired<'_> {
             cep_ratio_unpaired,
         }
     }
+}
+
+/// `s` with the estimator's values of the five interval statistics (and the probable errors
+/// that follow the σ's): the statistics a report prints are the ones its intervals are of.
+pub fn with_estimates(mut s: PatternStats, v: [f64; 5]) -> PatternStats {
+    s.cep_m = v[0];
+    s.cep_aim_m = v[1];
+    s.sigma_range_m = v[2];
+    s.sigma_deflection_m = v[3];
+    s.ellipse.area_m2 = v[4];
+    s.pe_range_m = super::stats::PE_PER_SIGMA * v[2];
+    s.pe_deflection_m = super::stats::PE_PER_SIGMA * v[3];
+    s
 }
 
 /// The smoothed bootstrap of the CEP-type statistics (Silverman & Young 1987; Hall, DiCiccio &

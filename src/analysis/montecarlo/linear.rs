@@ -62,11 +62,12 @@ pub struct ReferenceStats {
     pub r90_m: f64,
 }
 
-/// The reference inputs u − ū, row-major (points × p), f32.
+/// The reference inputs u − ū, one column of `points` f32 per input (column-major, so that
+/// ŷ over the sample is p vectorised multiply-adds).
 pub struct ReferenceInputs {
     pub p: usize,
     pub points: usize,
-    data: Vec<f32>,
+    columns: Vec<Vec<f32>>,
 }
 
 impl ReferenceInputs {
@@ -83,19 +84,17 @@ impl ReferenceInputs {
             ..spec.clone()
         };
         let mean = space.means();
-        let mut data = vec![0f32; points * p];
-        data.par_chunks_mut(p * 1024)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                for (k, row) in chunk.chunks_mut(p).enumerate() {
-                    let i = (c * 1024 + k) as u64;
-                    let u = space.values(&sample_draw(&s, i, space.rounds));
-                    for ((r, x), m) in row.iter_mut().zip(&u).zip(&mean) {
-                        *r = (x - m) as f32;
-                    }
-                }
-            });
-        ReferenceInputs { p, points, data }
+        let rows: Vec<Vec<f32>> = (0..points as u64)
+            .into_par_iter()
+            .map(|i| {
+                let u = space.values(&sample_draw(&s, i, space.rounds));
+                u.iter().zip(&mean).map(|(x, m)| (x - m) as f32).collect()
+            })
+            .collect();
+        let columns = (0..space.len())
+            .map(|k| rows.iter().map(|r| r[k]).collect())
+            .collect();
+        ReferenceInputs { p, points, columns }
     }
 }
 
@@ -192,33 +191,28 @@ impl SideMap {
         out
     }
 
-    /// ŷ on every reference input, every round.
+    /// ŷ on every reference input, every round (sample-major: the rounds of a point together).
     fn reference_points(&self, refs: &ReferenceInputs) -> Vec<[f64; 2]> {
-        let p = refs.p;
         let rounds = self.y0_m.len();
-        let cols: Vec<(usize, Vec<[f32; 2]>)> = self
-            .columns
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.iter().any(|x| x[0] != 0.0 || x[1] != 0.0))
-            .map(|(k, c)| (k, c.iter().map(|x| [x[0] as f32, x[1] as f32]).collect()))
-            .collect();
-        let mut out = vec![[0.0f64; 2]; refs.points * rounds];
-        out.par_chunks_mut(rounds * 1024)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                for (k, pts) in chunk.chunks_mut(rounds).enumerate() {
-                    let row = &refs.data[(c * 1024 + k) * p..(c * 1024 + k + 1) * p];
-                    for (j, y) in pts.iter_mut().enumerate() {
-                        let (mut a, mut b) = (0f32, 0f32);
-                        for (kk, col) in &cols {
-                            a += col[j][0] * row[*kk];
-                            b += col[j][1] * row[*kk];
-                        }
-                        *y = [self.y0_m[j][0] + a as f64, self.y0_m[j][1] + b as f64];
-                    }
+        let m = refs.points;
+        let mut out = vec![[0.0f64; 2]; m * rounds];
+        for j in 0..rounds {
+            let (mut a, mut b) = (vec![0f32; m], vec![0f32; m]);
+            for (col, u) in self.columns.iter().zip(&refs.columns) {
+                let (ca, cb) = (col[j][0] as f32, col[j][1] as f32);
+                if ca == 0.0 && cb == 0.0 {
+                    continue;
                 }
-            });
+                for ((x, y), &v) in a.iter_mut().zip(b.iter_mut()).zip(u) {
+                    *x += ca * v;
+                    *y += cb * v;
+                }
+            }
+            let y0 = self.y0_m[j];
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                out[i * rounds + j] = [y0[0] + *x as f64, y0[1] + *y as f64];
+            }
+        }
         out
     }
 }

@@ -378,6 +378,9 @@ impl MonteCarloResult {
             }
             _ => (plain_c, plain_r, None),
         };
+        // The printed statistics are the estimator's, the values the intervals are about.
+        let stats_c = estimate::with_estimates(stats_c, all.a.map(|i| i.value));
+        let stats_r = estimate::with_estimates(stats_r, all.b.map(|i| i.value));
         let budget = linear.filter(|_| !c.is_empty()).map(|l| {
             Budget::of(
                 &l.inputs,
