@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use launchopt::analysis::montecarlo::{Bootstrap, MonteCarlo, MonteCarloResult};
+use launchopt::analysis::montecarlo::{Bootstrap, MonteCarlo, MonteCarloResult, ReferenceInputs};
 use launchopt::problem::ProblemDoc;
 
 const SAMPLES: usize = 10_000;
@@ -42,5 +42,47 @@ fn montecarlo(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, montecarlo);
+/// The four estimators at equal flights: n = 256 samples (512 flights) each, from the flights
+/// to the intervals; the control variate adds its 2p Jacobian flights and its 2²⁰-point
+/// reference sample (both once per problem: computed inside the timed run, as a one-off
+/// `montecarlo` command does). Their precision at these flights is in reports/estimators.md.
+fn estimators(c: &mut Criterion) {
+    let mut group = c.benchmark_group("estimators_256_samples");
+    group.sample_size(10);
+    for (name, estimator, sampling) in [
+        ("plain", "plain", "random"),
+        ("control_variate", "control_variate", "random"),
+        ("rqmc", "plain", "sobol"),
+        ("control_variate_rqmc", "control_variate", "sobol"),
+    ] {
+        let mut doc = ProblemDoc::load(Path::new("problems/cochran1980_montecarlo.toml"))
+            .expect("bundled problem");
+        doc.set_value(
+            "dispersion.estimator",
+            toml::Value::String(estimator.into()),
+        )
+        .expect("estimator");
+        doc.set_value("dispersion.sampling", toml::Value::String(sampling.into()))
+            .expect("sampling");
+        let mc = MonteCarlo::new(&doc).expect("bundled problem flies");
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let stop = AtomicBool::new(false);
+                let records = mc.run(0..256, &stop, &|| {});
+                let bs = Bootstrap {
+                    seed: mc.spec().seed,
+                    ..Bootstrap::default()
+                };
+                let mut id = mc.identity(256, bs);
+                let cv = estimator == "control_variate";
+                let refs = cv.then(|| ReferenceInputs::new(mc.spec(), &mc.input_space()));
+                id.linear = Some(mc.linear_model(refs.as_ref()).expect("linear map"));
+                MonteCarloResult::of(id, &records, false)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, montecarlo, estimators);
 criterion_main!(benches);

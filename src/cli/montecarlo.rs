@@ -73,6 +73,9 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         id.seed
     );
     println!("  nominal range {:.1} m", id.nominal.range_m);
+    if id.rigid_is_compliant {
+        println!("  the problem's launcher is already rigid: its rigid reference is the same flight, flown once (every ratio is 1 by construction)");
+    }
     println!(
         "  {}",
         crate::report::montecarlo::estimator_text(r).replace(". ", ".\n  ")

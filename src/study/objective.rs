@@ -587,7 +587,7 @@ impl ScenarioObjective {
         Ok(MonteCarlo::reusing(&d, Some(&self.base))?)
     }
 
-    /// The one-rocket proxy at design `x` (docs/design.md §1.6.3): the direction-robust
+    /// The one-rocket proxy at design `x` (docs/design.md §1.6.1): the direction-robust
     /// angular deviation at the end condition (two-flight shortcut, Cochran 1980 §4.1) of one
     /// rocket whose only imperfection is a thrust misalignment `alpha_rad`, over the same on
     /// the rigid launcher — what the one-rocket objectives optimise, at this problem's launch.

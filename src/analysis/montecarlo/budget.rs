@@ -1,4 +1,4 @@
-//! The error budget of a run (docs/design.md §1.6.3): each dispersion source's share of σ²
+//! The error budget of a run (docs/design.md §1.6.1): each dispersion source's share of σ²
 //! in range and in deflection, for the compliant launcher and the rigid reference side by side.
 //!
 //! Source s's linear share is Σ_{a,b ∈ s} J_a Σ_ab J_bᵀ, averaged over the rounds of a sample

@@ -46,6 +46,18 @@ fn reference_all(r: &ReferenceStats) -> [f64; 5] {
     ]
 }
 
+/// σ range, σ deflection and the ellipse area in [`Statistic::ALL`] order (the CEPs zero).
+fn moments(p: &[[f64; 2]]) -> [f64; 5] {
+    let (_, cov) = super::stats::mean_cov(p);
+    [
+        0.0,
+        0.0,
+        cov[(0, 0)].sqrt(),
+        cov[(1, 1)].sqrt(),
+        super::stats::ellipse(&cov).area_m2,
+    ]
+}
+
 /// The paired pattern a run's statistics are estimated from.
 pub struct Paired<'a> {
     pub compliant: &'a [[f64; 2]],
@@ -78,14 +90,24 @@ impl Paired<'_> {
             }
         };
         let (yc, yr) = (pick(self.compliant), pick(self.rigid));
-        let mut c = Statistic::all(&yc, self.aim);
-        let mut r = Statistic::all(&yr, self.aim);
+        // A smoothed replicate takes its CEPs from the jittered points below: here the
+        // moments only.
+        let smoothed = smooth.is_some() && idx.is_some();
+        let stats = |p: &[[f64; 2]]| {
+            if smoothed {
+                moments(p)
+            } else {
+                Statistic::all(p, self.aim)
+            }
+        };
+        let mut c = stats(&yc);
+        let mut r = stats(&yr);
         let hats = self
             .surrogate
             .as_ref()
             .map(|s| (pick(s.compliant), pick(s.rigid)));
         let (mut ch, mut rh) = match &hats {
-            Some((hc, hr)) => (Statistic::all(hc, self.aim), Statistic::all(hr, self.aim)),
+            Some((hc, hr)) => (stats(hc), stats(hr)),
             None => ([0.0; 5], [0.0; 5]),
         };
         if let (Some((sm, k)), Some(i)) = (smooth, idx) {

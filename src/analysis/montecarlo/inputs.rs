@@ -1,4 +1,4 @@
-//! The drawn inputs of a Monte Carlo run as one vector u (docs/design.md §1.6.2): what the
+//! The drawn inputs of a Monte Carlo run as one vector u (docs/design.md §1.6.1): what the
 //! linear map of the end point is a map of.
 //!
 //! A magnitude with a uniform direction (thrust misalignment, thrust-line offset, dynamic

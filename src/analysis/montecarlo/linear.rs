@@ -1,5 +1,5 @@
 //! The linear map of the end point over the drawn inputs, per launcher (docs/design.md
-//! §1.6.2): the surrogate ŷ = y₀ + J (u − ū) that carries the part of the pattern that is
+//! §1.6.1): the surrogate ŷ = y₀ + J (u − ū) that carries the part of the pattern that is
 //! linear in the inputs, and its exact statistics.
 //!
 //! **Jacobian.** Column k is the central difference (y(ū + h_k e_k) − y(ū − h_k e_k)) / 2h_k

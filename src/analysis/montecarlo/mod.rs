@@ -60,6 +60,10 @@ pub struct RunIdentity {
     /// control variate's surrogate), both launchers.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear: Option<LinearModel>,
+    /// The problem's launcher is already rigid: its rigid reference is the same flight, flown
+    /// once (every ratio is 1 by construction).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub rigid_is_compliant: bool,
 }
 
 /// A statistic in angular form: metres over the nominal range.

@@ -158,7 +158,7 @@ impl MonteCarlo {
             range_m: c[0].hypot(c[1]),
         };
         let rail_per_sample = spec.keys.iter().any(|k| k.key.starts_with("rail."));
-        let already_rigid = problem.scenario.rigid() == problem.scenario;
+        let already_rigid = problem.scenario.launcher.is_rigid();
         Ok(MonteCarlo {
             already_rigid,
             doc: doc.clone(),
@@ -278,6 +278,7 @@ impl MonteCarlo {
             description: self.problem.description.clone(),
             warnings: self.problem.warnings.clone(),
             linear: None,
+            rigid_is_compliant: self.already_rigid,
         }
     }
 

@@ -156,6 +156,14 @@ impl LauncherModel {
         }
     }
 
+    /// No joint is free: the launcher is its own rigid reference.
+    pub fn is_rigid(&self) -> bool {
+        match self {
+            LauncherModel::Pivot(p) => !p.pitch.free && !p.yaw.free,
+            LauncherModel::Vehicle(v) => !v.yaw.free && !v.base_pitch.free && !v.pod_pitch.free,
+        }
+    }
+
     pub fn properties(&self, carried: &[PartBody]) -> Vec<Property> {
         match self {
             LauncherModel::Pivot(p) => p.properties(carried),
