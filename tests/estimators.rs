@@ -203,6 +203,128 @@ fn every_estimators_intervals_cover_the_truth() {
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
+/// Where randomised QMC pays most: two inputs (an elevation error, normal; a drag deviation,
+/// uniform) through a nearly linear map (a mild bilinear term), n = 128 in 8 scrambles of 16 —
+/// the scrambles' estimates are then far more precise than plain ones, and a small-sample bias
+/// of a scramble's σ (m/(m − 1) over-corrects a QMC mean) would dominate their spread. Plain
+/// RQMC and control variate + RQMC cover the truth 92–98 % of 400 seeds.
+#[test]
+fn rqmc_intervals_hold_where_the_scrambles_are_precise() {
+    let spec2 = |seed: u64, sampling: Sampling| DispersionSpec {
+        seed,
+        elevation_error_rad: Some(Distribution::Normal { sigma: 1e-3 }),
+        drag_scale: Some(Distribution::Uniform {
+            low: -0.03,
+            high: 0.03,
+        }),
+        sampling,
+        ..DispersionSpec::empty()
+    };
+    let f = |u: &[f64], rigid: bool| -> [f64; 2] {
+        let (e, d) = (u[0] / 1e-3, u[1] / 0.0173);
+        let g = if rigid { 1.5 } else { 1.0 };
+        [
+            5000.0 + 10.0 * e + 8.0 * d + 0.6 * e * d,
+            3.0 * g * e - 2.0 * d + 0.3 * e * d,
+        ]
+    };
+    let space = InputSpace::new(&spec2(1, Sampling::Random), &Imperfection::default(), 1);
+    assert_eq!(space.len(), 2);
+    let s = spec2(55_555, Sampling::Random);
+    let n_truth = 1u64 << 21;
+    let (c, r): (Vec<[f64; 2]>, Vec<[f64; 2]>) = (0..n_truth)
+        .into_par_iter()
+        .map(|i| {
+            let u = space.values(&sample_draw(&s, i, 1));
+            (f(&u, false), f(&u, true))
+        })
+        .unzip();
+    let truth = [
+        Statistic::Cep.of(&c, [0.0; 2]),
+        Statistic::SigmaDeflection.of(&c, [0.0; 2]),
+        Statistic::SigmaRange.of(&c, [0.0; 2]),
+        Statistic::Cep.of(&c, [0.0; 2]) / Statistic::Cep.of(&r, [0.0; 2]),
+        Statistic::SigmaDeflection.of(&c, [0.0; 2]) / Statistic::SigmaDeflection.of(&r, [0.0; 2]),
+    ];
+    let fc = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, false)]) };
+    let fr = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, true)]) };
+    let mc = side_map(&space, false, &fc).unwrap();
+    let mr = side_map(&space, true, &fr).unwrap();
+    let refs = ReferenceInputs::new(&spec2(1, Sampling::Random), &space);
+    let aim = [5000.0, 0.0];
+    let (rc, rr) = (
+        mc.reference(&space, Some(&refs), aim),
+        mr.reference(&space, Some(&refs), aim),
+    );
+    let mean = space.means();
+    let (n, scrambles, seeds) = (128usize, 8usize, 400u64);
+    let mut bad = Vec::new();
+    for cv in [false, true] {
+        let hits: Vec<[bool; 5]> = (0..seeds)
+            .into_par_iter()
+            .map(|k| {
+                let s = spec2(70_000 + k, Sampling::Sobol { scrambles });
+                let us: Vec<Vec<f64>> = (0..n as u64)
+                    .map(|i| space.values(&sample_draw(&s, i, 1)))
+                    .collect();
+                let c: Vec<[f64; 2]> = us.iter().map(|u| f(u, false)).collect();
+                let r: Vec<[f64; 2]> = us.iter().map(|u| f(u, true)).collect();
+                let ch: Vec<[f64; 2]> = us.iter().map(|u| mc.predict(u, &mean)[0]).collect();
+                let rh: Vec<[f64; 2]> = us.iter().map(|u| mr.predict(u, &mean)[0]).collect();
+                let p = Paired {
+                    compliant: &c,
+                    rigid: &r,
+                    aim,
+                    surrogate: cv.then_some(Surrogate {
+                        compliant: &ch,
+                        rigid: &rh,
+                        compliant_reference: &rc,
+                        rigid_reference: &rr,
+                    }),
+                    scrambles: Some(((0..n).map(|i| i % scrambles).collect(), scrambles)),
+                    cluster: 1,
+                }
+                .intervals(&Bootstrap::default());
+                let inside = |i: Option<&launchopt::analysis::montecarlo::Interval>, x: f64| {
+                    i.is_some_and(|i| i.low <= x && x <= i.high)
+                };
+                [
+                    inside(Some(&p.a[0]), truth[0]),
+                    inside(Some(&p.a[3]), truth[1]),
+                    inside(Some(&p.a[2]), truth[2]),
+                    inside(p.ratio[0].as_ref(), truth[3]),
+                    inside(p.ratio[3].as_ref(), truth[4]),
+                ]
+            })
+            .collect();
+        for (j, what) in [
+            "CEP",
+            "σ deflection",
+            "σ range",
+            "CEP ratio",
+            "σ deflection ratio",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let cover = hits.iter().filter(|h| h[j]).count() as f64 / seeds as f64;
+            let name = if cv {
+                "control variate + sobol"
+            } else {
+                "sobol"
+            };
+            eprintln!(
+                "2-input map, {name}: {what} coverage {:.1} %",
+                100.0 * cover
+            );
+            if !(0.92..=0.98).contains(&cover) {
+                bad.push(format!("{name}: {what} covers {:.1} %", 100.0 * cover));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
 const MC: &str = "problems/cochran1980_montecarlo.toml";
 
 fn launchopt() -> assert_cmd::Command {
@@ -241,7 +363,7 @@ fn control_variate_with_sobol_is_deterministic_across_threads_and_shards() {
     ];
     let run = |args: &[&str]| {
         launchopt()
-            .args(["montecarlo", MC, "--n", "32", "--bootstrap", "100"])
+            .args(["montecarlo", MC, "--n", "64", "--bootstrap", "100"])
             .args(sets)
             .args(args)
             .assert()
@@ -340,8 +462,8 @@ fn bad_estimator_input_names_the_key() {
             "at least 16",
         ),
         (
-            &["--set", "dispersion.sampling=\"sobol\"", "--n", "20"],
-            "at least 32",
+            &["--set", "dispersion.sampling=\"sobol\"", "--n", "100"],
+            "at least 128",
         ),
     ];
     for (args, expect) in cases {

@@ -248,6 +248,10 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         ..Bootstrap::default()
     };
     let mut identity = mc.identity(n, bootstrap);
+    if let Some(w) = mc.spec().sampling_warning(n) {
+        eprintln!("warning: {}", super::text::terminal_safe(&w));
+        identity.warnings.push(w);
+    }
     // The linear map (2p flights a launcher): the error budget's, and with the control
     // variate the surrogate with its reference sample.
     identity_with_linear(&mc, &mut identity)?;
@@ -312,6 +316,11 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     let mut records: Vec<SampleRecord> = Vec::new();
     match a.target_ci {
         None => records = mc.run(0..n, &stop, &tick),
+        Some(_) if mc.spec().estimator != Estimator::Plain || !mc.spec().sampling.is_random() => {
+            return Err(Failure::input(
+                "--target-ci stops on the plain estimator's bootstrap interval over random draws; with dispersion.estimator = \"control_variate\" or dispersion.sampling = \"sobol\" give --n (reports/estimators.md: how many samples reach a given precision)",
+            ));
+        }
         Some(rel) => {
             if !(rel.is_finite() && rel > 0.0 && rel < 1.0) {
                 return Err(Failure::input(format!(
@@ -419,6 +428,29 @@ pub fn merge_run(dir: &Path, shards: &[PathBuf]) -> Result<(), Failure> {
                 p.display()
             ))
         })?;
+        // The estimator's settings and the linear map must be ones this program writes.
+        let id = &shard.identity;
+        if let crate::model::dispersion::Sampling::Sobol { scrambles } = id.dispersion.sampling {
+            let (lo, hi) = crate::problem::tables::dispersion::SCRAMBLES_RANGE;
+            if !(lo as usize..=hi as usize).contains(&scrambles) {
+                return Err(Failure::input(format!(
+                    "{}: dispersion.scrambles = {scrambles} is outside the allowed range [{lo}, {hi}]: the shard file is damaged",
+                    p.display()
+                )));
+            }
+        }
+        if let Some(l) = id
+            .linear
+            .as_ref()
+            .filter(|l| !l.is_consistent(id.rounds_per_sample))
+        {
+            return Err(Failure::input(format!(
+                "{}: its linear map's shapes disagree ({} inputs, {} rounds per sample): the shard file is damaged",
+                p.display(),
+                l.inputs.len(),
+                id.rounds_per_sample
+            )));
+        }
         // A shard written by this program holds finite values of physical size; one edited or
         // damaged is refused, not merged into statistics that overflow.
         for (i, r) in shard.records.iter().enumerate() {

@@ -90,9 +90,9 @@ impl Sampling {
 /// The fewest samples the control-variate estimator accepts (its bootstrap needs a pattern to
 /// resample; below this the surrogate's correction is itself noise).
 pub const MIN_SAMPLES_CONTROL_VARIATE: usize = 16;
-/// The fewest points each Sobol' scramble must hold (its statistics are the replicates an
-/// interval is formed from).
-pub const MIN_POINTS_PER_SCRAMBLE: usize = 4;
+/// The fewest points each Sobol' scramble must hold: its statistics are the replicates an
+/// interval is formed from, and a scramble's CEP (a median) carries an O(1/m) bias.
+pub const MIN_POINTS_PER_SCRAMBLE: usize = 16;
 
 /// The `[dispersion]` section: what is drawn, how, and how many samples.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -195,6 +195,18 @@ impl DispersionSpec {
             }
         }
         Ok(())
+    }
+
+    /// A warning when `n` samples do not give each Sobol' scramble a power of two of points
+    /// (the sequence's balance properties hold for 2^k points).
+    pub fn sampling_warning(&self, n: usize) -> Option<String> {
+        match self.sampling {
+            Sampling::Sobol { scrambles } if !n.is_multiple_of(scrambles) || !(n / scrambles).is_power_of_two() => Some(format!(
+                "{n} samples over dispersion.scrambles = {scrambles} do not give every scramble a power of two of Sobol' points (balanced at 2^k: e.g. {} samples)",
+                scrambles * (n / scrambles).max(1).next_power_of_two()
+            )),
+            _ => None,
+        }
     }
 }
 

@@ -237,7 +237,10 @@ pub fn write_all(
             md,
             "### Out-of-sample check\n\nThe optimum was chosen on samples 0 … {} of seed {}; the same design scored on the independent sample set of seed {}:\n",
             m.identity.samples.saturating_sub(1),
-            m.identity.seed.wrapping_sub(1),
+            report
+                .montecarlo
+                .as_ref()
+                .map_or(m.identity.seed, |x| x.identity.seed),
             m.identity.seed
         );
         montecarlo_table(&mut md, m);

@@ -711,6 +711,25 @@ fn reference_value(stat: Statistic, r: &ReferenceStats) -> f64 {
 }
 
 impl ScenarioObjective {
+    /// The shared control-variate inputs when they are this design's (a design variable may
+    /// change what is drawn: then the design gets its own, built afresh).
+    fn control_for(&self, mc: &MonteCarlo) -> Result<Arc<Control>, StudyError> {
+        let shared = self.control(mc)?;
+        let space = mc.input_space();
+        if shared.refs.fits(&space) {
+            return Ok(shared);
+        }
+        let refs = ReferenceInputs::new(mc.spec(), &space);
+        let inputs = (0..self.spec.montecarlo_samples)
+            .map(|i| space.values(&mc.draw(i)))
+            .collect();
+        Ok(Arc::new(Control {
+            space,
+            refs,
+            inputs,
+        }))
+    }
+
     /// The control variate's shared inputs, built on first use.
     fn control(&self, mc: &MonteCarlo) -> Result<Arc<Control>, StudyError> {
         if let Some(c) = self.control.lock().ok().and_then(|c| c.clone()) {
@@ -767,18 +786,22 @@ impl ScenarioObjective {
             Sampling::Sobol { scrambles } => Some((
                 (0..both.len())
                     .filter(|&i| both[i])
-                    .map(|i| i % scrambles)
+                    .map(|i| i % scrambles.max(1))
                     .collect::<Vec<_>>(),
                 scrambles,
             )),
         };
         let mut out = stats;
         let maps = if mc.spec().estimator == Estimator::ControlVariate {
-            let control = self.control(mc)?;
+            let control = self.control_for(mc)?;
             let cmap = mc.side_map(&control.space, false)?;
             let cref = cmap.reference(&control.space, Some(&control.refs), aim);
             let rmap = match (self.spec.basis, &self.reference.montecarlo_map) {
-                (DesignBasis::RigidReference, Some(m)) => Arc::clone(m),
+                (DesignBasis::RigidReference, Some(m))
+                    if m.0.columns.len() == control.space.len() =>
+                {
+                    Arc::clone(m)
+                }
                 _ => {
                     let m = mc.side_map(&control.space, true)?;
                     let r = m.reference(&control.space, Some(&control.refs), aim);

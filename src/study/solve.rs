@@ -175,8 +175,9 @@ pub fn solve(
         let (m, _) = optimum_montecarlo(&other, spec.montecarlo_samples, refs.as_deref(), stop)?;
         out_of_sample = Some(m);
     }
+    // The proxy is a comparison: a proxy flight that fails leaves it out, not the solve.
     let proxy = match (&montecarlo, result.interrupted) {
-        (Some(_), false) => Some(proxy_comparison(objective, &result.best.x, stop)?),
+        (Some(_), false) => proxy_comparison(objective, &result.best.x, stop).ok(),
         _ => None,
     };
     let slices = if result.interrupted || !with_slices {
@@ -285,6 +286,12 @@ fn proxy_comparison(
     // One milliradian: small enough for a linear response, large against round-off.
     let alpha = 1e-3;
     let at = objective.proxy_at(x, alpha)?.0;
+    if !at.is_finite() {
+        return Err(StudyError::field(
+            "design.objective",
+            "the one-rocket proxy is not finite at the optimum",
+        ));
+    }
     let vars = &objective.spec().variables;
     let (mut best_x, mut best) = (None, None);
     if vars.len() == 1 && !stop.load(std::sync::atomic::Ordering::Relaxed) {
@@ -332,8 +339,8 @@ fn optimum_montecarlo(
     if !mc.input_space().is_empty() {
         let own;
         let refs = match (mc.spec().estimator, control) {
-            (Estimator::ControlVariate, Some(c)) => Some(&c.refs),
-            (Estimator::ControlVariate, None) => {
+            (Estimator::ControlVariate, Some(c)) if c.refs.fits(&mc.input_space()) => Some(&c.refs),
+            (Estimator::ControlVariate, _) => {
                 own = ReferenceInputs::new(mc.spec(), &mc.input_space());
                 Some(&own)
             }

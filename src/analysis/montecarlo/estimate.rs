@@ -158,9 +158,9 @@ impl Paired<'_> {
         }
     }
 
-    /// The point estimates of both launchers, in [`Statistic::ALL`] order: the (corrected)
-    /// statistics of the whole pattern, or with Sobol' sampling the mean of the scrambles'
-    /// (what the intervals are intervals of).
+    /// The point estimates of both launchers, in [`Statistic::ALL`] order, and of their
+    /// ratios: see [`rqmc_point`] for Sobol' sampling; otherwise the (corrected) statistics of
+    /// the whole pattern.
     pub fn estimate(&self) -> ([f64; 5], [f64; 5]) {
         let all = self.values(None, None);
         let Some((of, count)) = &self.scrambles else {
@@ -171,14 +171,8 @@ impl Paired<'_> {
             .iter()
             .map(|g| self.values(Some(g), None))
             .collect();
-        if reps.len() < 2 {
-            return all;
-        }
-        let k = reps.len() as f64;
-        (
-            [0, 1, 2, 3, 4].map(|i| reps.iter().map(|x| x.0[i]).sum::<f64>() / k),
-            [0, 1, 2, 3, 4].map(|i| reps.iter().map(|x| x.1[i]).sum::<f64>() / k),
-        )
+        let (v, _) = rqmc_point(all, &reps);
+        v
     }
 
     /// The points of each scramble (scrambles with fewer than two points left out).
@@ -253,44 +247,20 @@ impl Paired<'_> {
         }
     }
 
-    fn rqmc(&self, b: &Bootstrap, of: &[usize], count: usize, (vc, vr): Both) -> PairIntervals {
+    fn rqmc(&self, b: &Bootstrap, of: &[usize], count: usize, all: Both) -> PairIntervals {
         let groups = self.groups(of, count);
         let reps: Vec<Both> = groups
             .par_iter()
             .map(|g| self.values(Some(g), None))
             .collect();
-        // The estimate is the mean of the scrambles' estimates (each an independent
-        // randomisation of the same design): exactly what the t interval is an interval of.
-        let mean_of = |f: &dyn Fn(&Both) -> f64| {
-            let xs: Vec<f64> = reps.iter().map(f).filter(|x| x.is_finite()).collect();
-            xs.iter().sum::<f64>() / xs.len().max(1) as f64
-        };
-        let vc = [0, 1, 2, 3, 4].map(|i| {
-            if reps.len() >= 2 {
-                mean_of(&|x| x.0[i])
-            } else {
-                vc[i]
-            }
-        });
-        let vr = [0, 1, 2, 3, 4].map(|i| {
-            if reps.len() >= 2 {
-                mean_of(&|x| x.1[i])
-            } else {
-                vr[i]
-            }
-        });
-        let r = reps.len();
-        let t = if r >= 2 {
-            StudentsT::new(0.0, 1.0, (r - 1) as f64)
-                .map(|d| d.inverse_cdf(0.5 * (1.0 + b.level)))
-                .unwrap_or(f64::NAN)
-        } else {
-            f64::NAN
-        };
+        let ((vc, vr), ratios) = rqmc_point(all, &reps);
         let around = |value: f64, xs: Vec<f64>| -> Interval {
             let xs: Vec<f64> = xs.into_iter().filter(|x| x.is_finite()).collect();
             let k = xs.len();
-            if k < 2 || !t.is_finite() {
+            let t = StudentsT::new(0.0, 1.0, k.saturating_sub(1).max(1) as f64)
+                .map(|d| d.inverse_cdf(0.5 * (1.0 + b.level)))
+                .unwrap_or(f64::NAN);
+            if k < 2 || !t.is_finite() || !value.is_finite() {
                 return b.point(value);
             }
             let m = xs.iter().sum::<f64>() / k as f64;
@@ -303,23 +273,21 @@ impl Paired<'_> {
                 level: b.level,
             }
         };
-        let ratio_of = |x: &[f64; 5], y: &[f64; 5], i: usize| (y[i] != 0.0).then(|| x[i] / y[i]);
         let a = [0, 1, 2, 3, 4].map(|i| around(vc[i], reps.iter().map(|x| x.0[i]).collect()));
         let bb = [0, 1, 2, 3, 4].map(|i| around(vr[i], reps.iter().map(|x| x.1[i]).collect()));
-        let ratio = [0, 1, 2, 3, 4].map(|i| {
-            ratio_of(&vc, &vr, i).map(|v| around(v, reps.iter().map(|x| x.0[i] / x.1[i]).collect()))
-        });
+        let ratio = [0, 1, 2, 3, 4]
+            .map(|i| ratios[i].map(|v| around(v, reps.iter().map(|x| x.0[i] / x.1[i]).collect())));
         // Unpaired: the two sides' relative half-widths added in quadrature (as if their
         // errors were independent).
-        let cep_ratio_unpaired = ratio_of(&vc, &vr, 0).map(|v| {
+        let cep_ratio_unpaired = ratios[0].and_then(|v| {
             let rel = |i: &Interval| 0.5 * (i.high - i.low) / i.value.abs().max(f64::MIN_POSITIVE);
             let hw = v * rel(&a[0]).hypot(rel(&bb[0]));
-            Interval {
+            hw.is_finite().then_some(Interval {
                 value: v,
                 low: v - hw,
                 high: v + hw,
                 level: b.level,
-            }
+            })
         });
         PairIntervals {
             a,
@@ -330,13 +298,55 @@ impl Paired<'_> {
     }
 }
 
+/// The RQMC point estimates from the whole pattern's statistics `all` and the scrambles'
+/// `reps`: the σ's and the ellipse area — smooth functions of the moments — from the whole
+/// pattern (the mean of R scrambles' σ would carry R times a scramble's small-sample bias:
+/// within a scramble the QMC mean is far better than σ²/m, so the m − 1 denominator
+/// over-corrects by m/(m − 1)); the CEPs — medians, whose whole-pattern estimate the
+/// scrambles' spread understates (measured 12 % on `tests/estimators.rs`'s map) — as the mean
+/// of the scrambles', for which the t interval over independent replicates is exact but for
+/// an O(1/m) bias (hence at least [`crate::model::dispersion::MIN_POINTS_PER_SCRAMBLE`]
+/// points a scramble). Ratios likewise. Non-finite replicates are left out.
+fn rqmc_point(all: Both, reps: &[Both]) -> (Both, [Option<f64>; 5]) {
+    let mean_of = |f: &dyn Fn(&Both) -> f64| -> Option<f64> {
+        let xs: Vec<f64> = reps.iter().map(f).filter(|x| x.is_finite()).collect();
+        (xs.len() >= 2).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    };
+    let pick = |i: usize, whole: f64, f: &dyn Fn(&Both) -> f64| -> f64 {
+        if i < 2 {
+            mean_of(f).unwrap_or(whole)
+        } else {
+            whole
+        }
+    };
+    let vc = [0, 1, 2, 3, 4].map(|i| pick(i, all.0[i], &|x| x.0[i]));
+    let vr = [0, 1, 2, 3, 4].map(|i| pick(i, all.1[i], &|x| x.1[i]));
+    let ratios = [0, 1, 2, 3, 4].map(|i| {
+        if all.1[i] == 0.0 || !all.1[i].is_finite() {
+            return None;
+        }
+        let whole = all.0[i] / all.1[i];
+        let v = pick(i, whole, &|x| x.0[i] / x.1[i]);
+        v.is_finite().then_some(v)
+    });
+    ((vc, vr), ratios)
+}
+
 /// `s` with the estimator's values of the five interval statistics (and the probable errors
 /// that follow the σ's): the statistics a report prints are the ones its intervals are of.
 pub fn with_estimates(mut s: PatternStats, v: [f64; 5]) -> PatternStats {
+    let v = v.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 });
     s.cep_m = v[0];
     s.cep_aim_m = v[1];
     s.sigma_range_m = v[2];
     s.sigma_deflection_m = v[3];
+    // The ellipse keeps its axes' ratio and orientation and takes the estimated area.
+    let area = s.ellipse.area_m2;
+    if area > 0.0 {
+        let k = (v[4] / area).sqrt();
+        s.ellipse.semi_major_m *= k;
+        s.ellipse.semi_minor_m *= k;
+    }
     s.ellipse.area_m2 = v[4];
     s.pe_range_m = super::stats::PE_PER_SIGMA * v[2];
     s.pe_deflection_m = super::stats::PE_PER_SIGMA * v[3];
@@ -433,9 +443,10 @@ impl Smoothing {
     }
 }
 
-/// `s` (the flown pattern's statistics) corrected field by field by the surrogate: θ(y) −
-/// θ(ŷ) + θ_ref for the MPI, σ's, correlation, CEPs, R90 and the ellipse's axes and area; the
-/// probable errors follow the σ's. `hat` is ŷ's pattern on the same draws.
+/// `s` (the flown pattern's statistics) corrected by the surrogate: θ(y) − θ(ŷ) + θ_ref for
+/// the MPI, the σ's, the CEPs and R90 (the probable errors follow the σ's); the correlation and
+/// the ellipse from the corrected covariance S(y) − S(ŷ) + Σ_ref (an orientation is an axial
+/// angle and cannot be corrected by a difference). `hat` is ŷ's pattern on the same draws.
 pub fn corrected(s: &PatternStats, hat: &PatternStats, r: &ReferenceStats) -> PatternStats {
     let cv = |y: f64, h: f64, re: f64| y - h + re;
     let mpi = [
@@ -449,7 +460,18 @@ pub fn corrected(s: &PatternStats, hat: &PatternStats, r: &ReferenceStats) -> Pa
         r.sigma_deflection_m,
     )
     .max(0.0);
-    let (e, he, re) = (&s.ellipse, &hat.ellipse, &r.ellipse);
+    let cov = |a: f64, b: f64, rho: f64| {
+        let c = rho * a * b;
+        nalgebra::Matrix2::new(a * a, c, c, b * b)
+    };
+    let c = cov(s.sigma_range_m, s.sigma_deflection_m, s.correlation)
+        - cov(hat.sigma_range_m, hat.sigma_deflection_m, hat.correlation)
+        + cov(r.sigma_range_m, r.sigma_deflection_m, r.correlation);
+    let correlation = if c[(0, 0)] > 0.0 && c[(1, 1)] > 0.0 {
+        (c[(0, 1)] / (c[(0, 0)] * c[(1, 1)]).sqrt()).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
     PatternStats {
         n: s.n,
         nominal_m: s.nominal_m,
@@ -457,17 +479,12 @@ pub fn corrected(s: &PatternStats, hat: &PatternStats, r: &ReferenceStats) -> Pa
         bias_m: [mpi[0] - s.nominal_m[0], mpi[1] - s.nominal_m[1]],
         sigma_range_m: sr,
         sigma_deflection_m: sd,
-        correlation: cv(s.correlation, hat.correlation, r.correlation).clamp(-1.0, 1.0),
+        correlation,
         pe_range_m: super::stats::PE_PER_SIGMA * sr,
         pe_deflection_m: super::stats::PE_PER_SIGMA * sd,
         cep_m: cv(s.cep_m, hat.cep_m, r.cep_m).max(0.0),
         cep_aim_m: cv(s.cep_aim_m, hat.cep_aim_m, r.cep_aim_m).max(0.0),
         r90_m: cv(s.r90_m, hat.r90_m, r.r90_m).max(0.0),
-        ellipse: super::stats::Ellipse {
-            semi_major_m: cv(e.semi_major_m, he.semi_major_m, re.semi_major_m).max(0.0),
-            semi_minor_m: cv(e.semi_minor_m, he.semi_minor_m, re.semi_minor_m).max(0.0),
-            orientation_rad: cv(e.orientation_rad, he.orientation_rad, re.orientation_rad),
-            area_m2: cv(e.area_m2, he.area_m2, re.area_m2).max(0.0),
-        },
+        ellipse: super::stats::ellipse(&c),
     }
 }

@@ -68,6 +68,8 @@ pub struct ReferenceInputs {
     pub p: usize,
     pub points: usize,
     columns: Vec<Vec<f32>>,
+    /// The input space it samples (a design that changes the inputs needs its own).
+    space: InputSpace,
 }
 
 impl ReferenceInputs {
@@ -84,17 +86,37 @@ impl ReferenceInputs {
             ..spec.clone()
         };
         let mean = space.means();
-        let rows: Vec<Vec<f32>> = (0..points as u64)
-            .into_par_iter()
-            .map(|i| {
-                let u = space.values(&sample_draw(&s, i, space.rounds));
-                u.iter().zip(&mean).map(|(x, m)| (x - m) as f32).collect()
-            })
+        let q = space.len();
+        let mut rows = vec![0f32; points * q];
+        if q > 0 {
+            rows.par_chunks_mut(q * 1024)
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    for (k, row) in chunk.chunks_mut(q).enumerate() {
+                        let i = (c * 1024 + k) as u64;
+                        let u = space.values(&sample_draw(&s, i, space.rounds));
+                        for ((r, x), m) in row.iter_mut().zip(&u).zip(&mean) {
+                            *r = (x - m) as f32;
+                        }
+                    }
+                });
+        }
+        let columns = (0..q)
+            .map(|k| rows.iter().skip(k).step_by(q).copied().collect())
             .collect();
-        let columns = (0..space.len())
-            .map(|k| rows.iter().map(|r| r[k]).collect())
-            .collect();
-        ReferenceInputs { p, points, columns }
+        ReferenceInputs {
+            p: q,
+            points,
+            columns,
+            space: space.clone(),
+        }
+    }
+}
+
+impl ReferenceInputs {
+    /// True when this reference samples `space`.
+    pub fn fits(&self, space: &InputSpace) -> bool {
+        self.space == *space
     }
 }
 
@@ -274,7 +296,7 @@ pub fn side_map(
                 .zip(&m)
                 .map(|(a, b)| [(a[0] - b[0]) / (2.0 * h), (a[1] - b[1]) / (2.0 * h)])
                 .collect();
-            if col.iter().flatten().any(|x| !x.is_finite()) || p.len() != y0.len() {
+            if p.len() != y0.len() || m.len() != y0.len() || col.iter().flatten().any(|x| !x.is_finite()) {
                 return Err(JacobianFailure(format!(
                     "the {side} launcher's derivative with respect to {} is not finite (flights at mean ± σ = ± {h:e})",
                     input.name
@@ -313,6 +335,21 @@ pub struct LinearModel {
 }
 
 impl LinearModel {
+    /// The shapes agree (p inputs, a p × p covariance, p columns of `rounds` rounds on each
+    /// side): a model read from a file is checked before use.
+    pub fn is_consistent(&self, rounds: usize) -> bool {
+        let p = self.inputs.len();
+        let side = |m: &SideMap| {
+            m.y0_m.len() == rounds
+                && m.columns.len() == p
+                && m.columns.iter().all(|c| c.len() == rounds)
+        };
+        self.inputs.covariance.len() == p * p
+            && self.inputs.rounds == rounds
+            && side(&self.compliant)
+            && side(&self.rigid)
+    }
+
     /// The surrogate end points of a draw's inputs `u`, per round: (compliant, rigid).
     pub fn predict(&self, u: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let mean = self.inputs.means();

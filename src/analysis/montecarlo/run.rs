@@ -18,6 +18,7 @@ use super::inputs::InputSpace;
 use super::linear::{side_map, LinearModel, ReferenceInputs, SideMap};
 use crate::analysis::AnalysisError;
 use crate::model::dispersion::DispersionSpec;
+use crate::model::rounds::Draws;
 use crate::model::scenario::{EndCondition, Scenario};
 use crate::problem::{Problem, ProblemDoc};
 use crate::sim::{Ripple, Simulator};
@@ -220,6 +221,22 @@ impl MonteCarlo {
         refs: Option<&ReferenceInputs>,
     ) -> Result<LinearModel, AnalysisError> {
         let space = self.input_space();
+        if matches!(self.problem.scenario.rounds.draws, Draws::Random { .. }) {
+            return Err(AnalysisError::setting(
+                "dispersion.estimator",
+                "the salvo's own per-round imperfection generator ([salvo.imperfections], seeded by the ripple) draws outside [dispersion]: the linear map cannot see those draws (no control variate, no error budget); give the imperfections as [dispersion] items instead",
+            ));
+        }
+        if let Some(r) = refs.filter(|r| !r.fits(&space)) {
+            return Err(AnalysisError::setting(
+                "dispersion",
+                format!(
+                    "the reference sample holds {} inputs, this problem draws {} (a reference sample of another input space)",
+                    r.p,
+                    space.len()
+                ),
+            ));
+        }
         let compliant = self.side_map(&space, false)?;
         let rigid = if self.already_rigid {
             compliant.clone()
