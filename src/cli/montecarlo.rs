@@ -166,15 +166,33 @@ pub(super) fn identity_with_linear(
         return Ok(());
     }
     let cv = mc.spec().estimator == Estimator::ControlVariate;
+    // The plain estimator's budget is a by-product: formed when its 2p + 1 flights a launcher
+    // cost no more than the run's own samples.
+    let p = mc.input_space().len();
+    if !cv && 2 * p + 1 > identity.samples {
+        warn(identity, format!(
+            "no error budget: its linear map needs {} flights a launcher ({p} drawn inputs), more than the run's {} samples (give more samples, or dispersion.estimator = \"control_variate\", which needs the map)",
+            2 * p + 1,
+            identity.samples
+        ));
+        return Ok(());
+    }
     let refs = cv.then(|| ReferenceInputs::new(mc.spec(), &mc.input_space()));
     match mc.linear_model(refs.as_ref()) {
         Ok(l) => identity.linear = Some(l),
         Err(e) if cv => return Err(e.into()),
-        Err(e) => identity.warnings.push(format!(
-            "no error budget: the linear map could not be formed ({e})"
-        )),
+        Err(e) => warn(
+            identity,
+            format!("no error budget: the linear map could not be formed ({e})"),
+        ),
     }
     Ok(())
+}
+
+/// A warning on the terminal and in the run's outputs.
+fn warn(identity: &mut crate::analysis::montecarlo::RunIdentity, w: String) {
+    eprintln!("warning: {}", super::text::terminal_safe(&w));
+    identity.warnings.push(w);
 }
 
 /// The exit status of a finished run: interrupted 130, too many failures or nothing flown 1.

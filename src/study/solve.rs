@@ -336,7 +336,14 @@ fn optimum_montecarlo(
     };
     let interrupted = records.len() < n;
     let mut identity = mc.identity(n, bootstrap);
-    if !mc.input_space().is_empty() {
+    let p = mc.input_space().len();
+    let cv = mc.spec().estimator == Estimator::ControlVariate;
+    if !cv && 2 * p + 1 > n {
+        identity.warnings.push(format!(
+            "no error budget: its linear map needs {} flights a launcher ({p} drawn inputs), more than the {n} samples of design.montecarlo.n",
+            2 * p + 1
+        ));
+    } else if p > 0 {
         let own;
         let refs = match (mc.spec().estimator, control) {
             (Estimator::ControlVariate, Some(c)) if c.refs.fits(&mc.input_space()) => Some(&c.refs),

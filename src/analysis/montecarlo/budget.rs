@@ -199,4 +199,29 @@ mod tests {
         assert_eq!(b.rows.len(), 3);
         assert!(b.no_effect.is_empty());
     }
+
+    /// A source that moves neither end point (a zero Jacobian column on both launchers) is a
+    /// row of zeros and is listed as having no effect — not an error.
+    #[test]
+    fn a_source_with_no_effect_is_listed() {
+        let spec = DispersionSpec {
+            elevation_error_rad: Some(Distribution::Normal { sigma: 1e-3 }),
+            azimuth_error_rad: Some(Distribution::Normal { sigma: 1e-3 }),
+            ..DispersionSpec::empty()
+        };
+        let space = InputSpace::new(&spec, &Imperfection::default(), 1);
+        let map = SideMap {
+            y0_m: vec![[10_000.0, 0.0]],
+            columns: vec![vec![[2000.0, 0.0]], vec![[0.0, 0.0]]],
+            flights: 3,
+        };
+        let b = Budget::of(&space, &map, &map, [2.0, 0.0], [2.0, 0.0]);
+        assert_eq!(b.no_effect, vec!["azimuth_error_rad".to_string()]);
+        let az = b
+            .rows
+            .iter()
+            .find(|r| r.source == "azimuth_error_rad")
+            .unwrap();
+        assert_eq!(az.compliant_var_m2, [0.0, 0.0]);
+    }
 }
