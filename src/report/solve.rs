@@ -456,6 +456,25 @@ pub fn proxy_lines(report: &SolveReport, variable: Option<&str>) -> Vec<String> 
             }
         };
         let share = |k: usize| 100.0 * g[k] / b.rigid_total_m2[k].max(f64::MIN_POSITIVE);
+        let per: Vec<String> = b
+            .rows
+            .iter()
+            .filter(|r| OWN[..4].contains(&r.source.as_str()) && r.rigid_var_m2[1] > 0.0)
+            .map(|r| {
+                format!(
+                    "{} ×{:.3} ({:.1} % of the rigid σ² deflection)",
+                    r.source,
+                    (r.compliant_var_m2[1].max(0.0) / r.rigid_var_m2[1]).sqrt(),
+                    100.0 * r.rigid_var_m2[1] / b.rigid_total_m2[1].max(f64::MIN_POSITIVE)
+                )
+            })
+            .collect();
+        if !per.is_empty() {
+            out.push(format!(
+                "Per imperfection, this launcher scales the deflection σ by: {}. The proxy rocket carries a thrust misalignment only; the lot's deflection is set by whichever imperfection dominates it, and a launcher tuned for one can amplify another.",
+                per.join(", ")
+            ));
+        }
         out.push(format!(
             "Why the impact pattern's ratio is nearer 1: the launcher acts on the rocket's own imperfections (thrust misalignment, thrust-line offset, dynamic imbalance, CG offset), whose σ it scales by {:.3} in deflection and {:.3} in range (from the error budget); on the rigid launcher they hold {:.1} % of σ² deflection and {:.1} % of σ² range. The rest — impulse, drag, laying, wind, the launcher's own tolerances — the launcher cannot correct, and it dominates range.",
             ratio(1),
