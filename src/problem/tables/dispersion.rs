@@ -429,7 +429,7 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
             sampling,
             ..DispersionSpec::empty()
         };
-        probe.check_samples(d.samples as usize, "dispersion.samples")
+        probe.check_samples(d.samples as usize, "value")
     } {
         return Err(ProblemError::field("dispersion.samples", e));
     }
