@@ -259,7 +259,13 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             a.bootstrap
         )));
     }
-    mc.spec().check_samples(n, "--n").map_err(Failure::input)?;
+    // The count is checked where it came from: --n, or the problem's dispersion.samples.
+    let from = if a.n.is_some() {
+        "--n"
+    } else {
+        "dispersion.samples"
+    };
+    mc.spec().check_samples(n, from).map_err(Failure::input)?;
     let bootstrap = Bootstrap {
         replicates: a.bootstrap as usize,
         seed: mc.spec().seed,

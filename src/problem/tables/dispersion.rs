@@ -423,16 +423,6 @@ pub(crate) fn build(d: &RawDispersion) -> R<(DispersionSpec, Vec<RawKey>)> {
             }
         }
     };
-    if let Err(e) = {
-        let probe = DispersionSpec {
-            estimator: d.estimator,
-            sampling,
-            ..DispersionSpec::empty()
-        };
-        probe.check_samples(d.samples as usize, "value")
-    } {
-        return Err(ProblemError::field("dispersion.samples", e));
-    }
     let spec = DispersionSpec {
         estimator: d.estimator,
         sampling,
