@@ -284,7 +284,19 @@ fn statistics_match_closed_forms_within_their_intervals() {
         .map(|_| [2000.0 + n.sample(&mut rng), 30.0 + n.sample(&mut rng)])
         .collect();
     let b = Bootstrap::default();
-    let iv = b.pair(&pts, [2000.0, 30.0], &pts, [2000.0, 30.0]);
+    // The intervals a run reports (the plain estimator on random draws: estimate::Paired).
+    let plain = |pts: &[[f64; 2]], aim: [f64; 2]| {
+        launchopt::analysis::montecarlo::estimate::Paired {
+            compliant: pts,
+            rigid: pts,
+            aim,
+            surrogate: None,
+            scrambles: None,
+            cluster: 1,
+        }
+        .intervals(&b)
+    };
+    let iv = plain(&pts, [2000.0, 30.0]);
     let inside = |i: &launchopt::analysis::montecarlo::Interval, x: f64| i.low <= x && x <= i.high;
     assert!(inside(&iv.a[0], 11.774), "CEP {:?}", iv.a[0]);
     assert!(inside(&iv.a[2], 10.0) && inside(&iv.a[3], 10.0));
@@ -303,7 +315,7 @@ fn statistics_match_closed_forms_within_their_intervals() {
         })
         .collect();
     let s = PatternStats::of(&pts, [0.0, 0.0], [0.0, 0.0]);
-    let iv = b.pair(&pts, [0.0, 0.0], &pts, [0.0, 0.0]);
+    let iv = plain(&pts, [0.0, 0.0]);
     assert!(
         inside(&iv.a[4], std::f64::consts::PI * 300.0),
         "area {:?}",

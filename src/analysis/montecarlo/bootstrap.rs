@@ -136,7 +136,8 @@ impl Bootstrap {
         }
     }
 
-    /// The interval of `stat` of one pattern.
+    /// The plain (unsmoothed) percentile interval of `stat` of one pattern. A run's intervals
+    /// come from [`super::estimate::Paired`], which smooths the CEP-type statistics.
     pub fn single(&self, stat: Statistic, points: &[[f64; 2]], nominal: [f64; 2]) -> Interval {
         let n = points.len();
         let value = stat.of(points, nominal);
@@ -157,7 +158,8 @@ impl Bootstrap {
         self.interval(value, reps)
     }
 
-    /// The interval of stat(a)/stat(b) for paired samples (a[i] and b[i] share draws); `None`
+    /// The plain (unsmoothed) percentile interval of stat(a)/stat(b) for paired samples (a[i]
+    /// and b[i] share draws; a run's come from [`super::estimate::Paired`]); `None`
     /// when stat(b) is zero (no ratio exists).
     pub fn ratio_paired(
         &self,
@@ -247,7 +249,9 @@ pub struct PairIntervals {
 }
 
 impl Bootstrap {
-    /// Every interval of a paired compliant (`a`) / rigid (`b`) pattern: replicate k draws its
+    /// Every plain (unsmoothed) percentile interval of a paired compliant (`a`) / rigid (`b`)
+    /// pattern — a run's come from [`super::estimate::Paired`], which uses the same replicate
+    /// streams and smooths the CEP-type statistics: replicate k draws its
     /// indices from `stream(seed ^ BOOTSTRAP_SALT, k)` — the same streams as
     /// [`Bootstrap::single`] and [`Bootstrap::ratio_paired`], so the intervals are the same —
     /// and an independent set for the rigid side of the unpaired ratio.
