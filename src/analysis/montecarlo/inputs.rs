@@ -12,9 +12,9 @@
 //!
 //! Every input's mean and the inputs' covariance Σ are exact, from the distributions'
 //! moments ([`Distribution::mean`], [`Distribution::variance`]): a pair's components are
-//! uncorrelated with variance E[m²]/2 each; with a uniform roll the pairs of one round are
+//! uncorrelated with variance E\[m²\]/2 each; with a uniform roll the pairs of one round are
 //! turned together, so E[R A Rᵀ] = (tr A / 2) I + ((A₂₁ − A₁₂)/2) [[0, −1], [1, 0]] for
-//! A = o_i o_jᵀ + δ_ij (E[m_i²]/2) I (o the problem's own pairs) couples them.
+//! A = o_i o_jᵀ + δ_ij (E\[m_i²\]/2) I (o the problem's own pairs) couples them.
 
 use serde::{Deserialize, Serialize};
 

@@ -11,7 +11,7 @@
 //! costs no flight; so do the launcher's frequency and damping tolerances on the rigid
 //! reference, which locks the joints they tune. 2p flights per launcher for p inputs.
 //!
-//! **Statistics of ŷ.** Its mean is y₀ exactly (E[u] = ū). Its covariance is exact: per round
+//! **Statistics of ŷ.** Its mean is y₀ exactly (E\[u\] = ū). Its covariance is exact: per round
 //! j, J_j Σ J_jᵀ, pooled over the rounds of a salvo with the spread of the rounds' y₀ — so σ
 //! range, σ deflection, the correlation and the ellipse are closed forms. The CEP (about the
 //! MPI and about the aim) and R90 have none for a non-normal ŷ: they come from a reference
