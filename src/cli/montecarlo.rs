@@ -241,6 +241,62 @@ fn write_result(
     Ok(())
 }
 
+/// Fly samples 0 … n − 1, or with `--target-ci` fixed batches from sample 0 until the paired
+/// CEP ratio's relative half-width is below the target (which samples are flown is a function
+/// of the target alone, so the result is as deterministic as a fixed `--n`).
+fn fly_samples(
+    mc: &MonteCarlo,
+    a: &Args<'_>,
+    n: usize,
+    stop: &std::sync::atomic::AtomicBool,
+    bar: &ProgressBar,
+    bootstrap: &Bootstrap,
+) -> Result<Vec<SampleRecord>, Failure> {
+    let tick = || bar.inc(1);
+    let mut records: Vec<SampleRecord> = Vec::new();
+    match a.target_ci {
+        None => records = mc.run(0..n, stop, &tick),
+        Some(_) if mc.spec().estimator != Estimator::Plain || !mc.spec().sampling.is_random() => {
+            return Err(Failure::input(
+                "--target-ci stops on the plain estimator's bootstrap interval over random draws; with dispersion.estimator = \"control_variate\" or dispersion.sampling = \"sobol\" give --n (reports/estimators.md: how many samples reach a given precision)",
+            ));
+        }
+        Some(rel) => {
+            if !(rel.is_finite() && rel > 0.0 && rel < 1.0) {
+                return Err(Failure::input(format!(
+                    "--target-ci {rel}: outside the allowed range (0, 1) (the relative half-width of the CEP ratio's interval)"
+                )));
+            }
+            if a.batch == 0 {
+                return Err(Failure::input(
+                    "--batch 0: need at least 1 sample per batch",
+                ));
+            }
+            // Batches of fixed size from sample 0: which samples are flown is a function of
+            // the target alone, so the result is as deterministic as a fixed --n.
+            let batch = a.batch as usize;
+            while records.len() < n && !stop.load(Ordering::Relaxed) {
+                let lo = records.len();
+                let hi = (lo + batch).min(n);
+                let got = mc.run(lo..hi, stop, &tick);
+                let complete = got.len() == hi - lo;
+                records.extend(got);
+                if !complete {
+                    break;
+                }
+                if let Some(i) = cep_ratio(&records, &mc.nominal(), bootstrap) {
+                    let hw = i.relative_half_width();
+                    bar.set_message(format!("CEP ratio {:.3} ± {:.1} %", i.value, 100.0 * hw));
+                    if hw < rel {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    Ok(records)
+}
+
 pub fn run(a: Args<'_>) -> Result<(), Failure> {
     // The output (a shard file or a directory) must not be an input of the run.
     super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
@@ -336,48 +392,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     }
 
     let bar = progress_bar(n);
-    let tick = || bar.inc(1);
-    let mut records: Vec<SampleRecord> = Vec::new();
-    match a.target_ci {
-        None => records = mc.run(0..n, &stop, &tick),
-        Some(_) if mc.spec().estimator != Estimator::Plain || !mc.spec().sampling.is_random() => {
-            return Err(Failure::input(
-                "--target-ci stops on the plain estimator's bootstrap interval over random draws; with dispersion.estimator = \"control_variate\" or dispersion.sampling = \"sobol\" give --n (reports/estimators.md: how many samples reach a given precision)",
-            ));
-        }
-        Some(rel) => {
-            if !(rel.is_finite() && rel > 0.0 && rel < 1.0) {
-                return Err(Failure::input(format!(
-                    "--target-ci {rel}: outside the allowed range (0, 1) (the relative half-width of the CEP ratio's interval)"
-                )));
-            }
-            if a.batch == 0 {
-                return Err(Failure::input(
-                    "--batch 0: need at least 1 sample per batch",
-                ));
-            }
-            // Batches of fixed size from sample 0: which samples are flown is a function of
-            // the target alone, so the result is as deterministic as a fixed --n.
-            let batch = a.batch as usize;
-            while records.len() < n && !stop.load(Ordering::Relaxed) {
-                let lo = records.len();
-                let hi = (lo + batch).min(n);
-                let got = mc.run(lo..hi, &stop, &tick);
-                let complete = got.len() == hi - lo;
-                records.extend(got);
-                if !complete {
-                    break;
-                }
-                if let Some(i) = cep_ratio(&records, &mc.nominal(), &bootstrap) {
-                    let hw = i.relative_half_width();
-                    bar.set_message(format!("CEP ratio {:.3} ± {:.1} %", i.value, 100.0 * hw));
-                    if hw < rel {
-                        break;
-                    }
-                }
-            }
-        }
-    }
+    let records = fly_samples(&mc, &a, n, &stop, &bar, &bootstrap)?;
     bar.finish_and_clear();
     let interrupted = records.len() < n && stop.load(Ordering::Relaxed);
     let mut result = MonteCarloResult::of(identity, &records, interrupted);

@@ -199,179 +199,213 @@ fn scalar(name: &str, source: &str, kind: InputKind, d: &Distribution) -> (Input
     )
 }
 
+/// A piece of the block-diagonal input covariance: its inputs and their q × q block.
+struct Block {
+    inputs: Vec<Input>,
+    cov: Vec<f64>,
+}
+
+impl Block {
+    fn scalar((input, var): (Input, f64)) -> Block {
+        Block {
+            inputs: vec![input],
+            cov: vec![var],
+        }
+    }
+}
+
+/// The launch-level inputs: aim errors, launcher tolerances, wind, generic keys (each its own
+/// block: they are drawn independently).
+fn launch_blocks(spec: &DispersionSpec) -> Vec<Block> {
+    let mut out = Vec::new();
+    let items = [
+        (
+            &spec.elevation_error_rad,
+            "elevation error",
+            "elevation_error_rad",
+            InputKind::ElevationError,
+        ),
+        (
+            &spec.azimuth_error_rad,
+            "azimuth error",
+            "azimuth_error_rad",
+            InputKind::AzimuthError,
+        ),
+        (
+            &spec.launcher_frequency_scale,
+            "launcher frequency scale − 1",
+            "launcher_frequency_scale",
+            InputKind::LauncherFrequency,
+        ),
+        (
+            &spec.launcher_damping_scale,
+            "launcher damping scale − 1",
+            "launcher_damping_scale",
+            InputKind::LauncherDamping,
+        ),
+    ];
+    for (d, name, source, kind) in items {
+        if let Some(d) = d {
+            out.push(Block::scalar(scalar(name, source, kind, d)));
+        }
+    }
+    match &spec.wind {
+        None => {}
+        Some(WindTolerance::PerAxis {
+            x_mps,
+            y_mps,
+            z_mps,
+        }) => {
+            for (axis, d) in [x_mps, y_mps, z_mps].into_iter().enumerate() {
+                if let Some(d) = d {
+                    let name = ["wind x", "wind y", "wind z"][axis];
+                    out.push(Block::scalar(scalar(
+                        name,
+                        "wind",
+                        InputKind::Wind { axis },
+                        d,
+                    )));
+                }
+            }
+        }
+        Some(WindTolerance::UniformDirection { speed_mps }) => {
+            // (v cos φ, v sin φ), φ uniform: uncorrelated components of variance E[v²]/2.
+            let v = 0.5 * speed_mps.second_moment();
+            for axis in 0..2 {
+                let input = Input {
+                    name: ["wind x", "wind y"][axis].to_string(),
+                    source: "wind".into(),
+                    kind: InputKind::Wind { axis },
+                    mean: 0.0,
+                    std: v.sqrt(),
+                };
+                out.push(Block::scalar((input, v)));
+            }
+        }
+    }
+    for (i, k) in spec.keys.iter().enumerate() {
+        let name = format!("{} − nominal", k.key);
+        let source = format!("key {}", k.key);
+        let kind = InputKind::Key { index: i };
+        out.push(Block::scalar(scalar(&name, &source, kind, &k.distribution)));
+    }
+    out
+}
+
+/// The covariance of pairs `pa`, `pb` of one round (entry [r][c] between component r of pa and
+/// c of pb): with a uniform roll E_φ[R A Rᵀ] = (tr A / 2) I + ((A₂₁ − A₁₂)/2) J for A = o_a o_bᵀ
+/// + δ_ab (E\[m²\]/2) I; without, δ_ab (E\[m²\]/2) I.
+fn pair_cov(spec: &DispersionSpec, own: &Imperfection, pa: Pair, pb: Pair) -> [[f64; 2]; 2] {
+    let half_m2 = |p: Pair| pair_dist(spec, p).map_or(0.0, |d| 0.5 * d.second_moment());
+    let same = pa == pb;
+    if spec.roll_at_ignition_uniform {
+        let (oa, ob) = (pair_of(own, pa), pair_of(own, pb));
+        let mut aa = [
+            [oa[0] * ob[0], oa[0] * ob[1]],
+            [oa[1] * ob[0], oa[1] * ob[1]],
+        ];
+        if same {
+            aa[0][0] += half_m2(pa);
+            aa[1][1] += half_m2(pa);
+        }
+        let tr = 0.5 * (aa[0][0] + aa[1][1]);
+        let sk = 0.5 * (aa[1][0] - aa[0][1]);
+        [[tr, -sk], [sk, tr]]
+    } else if same {
+        [[half_m2(pa), 0.0], [0.0, half_m2(pa)]]
+    } else {
+        [[0.0; 2]; 2]
+    }
+}
+
+/// Round j's imperfection pairs as one block (one roll turns them together): a pair is an
+/// input when it is drawn, or when a uniform roll turns the problem's own pair.
+fn pair_block(spec: &DispersionSpec, own: &Imperfection, j: usize, suffix: &str) -> Block {
+    let roll = spec.roll_at_ignition_uniform;
+    let present: Vec<Pair> = PAIRS
+        .into_iter()
+        .filter(|&p| pair_dist(spec, p).is_some() || (roll && pair_of(own, p) != [0.0; 2]))
+        .collect();
+    let q = 2 * present.len();
+    let mut cov = vec![0.0; q * q];
+    for (a, &pa) in present.iter().enumerate() {
+        for (b, &pb) in present.iter().enumerate() {
+            let m = pair_cov(spec, own, pa, pb);
+            for r in 0..2 {
+                for c in 0..2 {
+                    cov[(2 * a + r) * q + 2 * b + c] = m[r][c];
+                }
+            }
+        }
+    }
+    let mut inputs = Vec::with_capacity(q);
+    for (a, &p) in present.iter().enumerate() {
+        let own_p = pair_of(own, p);
+        for axis in 0..2 {
+            let v = cov[(2 * a + axis) * q + 2 * a + axis];
+            inputs.push(Input {
+                name: format!("{}{suffix}", pair_names(p)[axis]),
+                source: pair_source(p).into(),
+                kind: InputKind::Pair {
+                    pair: p,
+                    round: j,
+                    axis,
+                },
+                mean: if roll { 0.0 } else { own_p[axis] },
+                std: v.sqrt(),
+            });
+        }
+    }
+    Block { inputs, cov }
+}
+
+/// Round j's scale deviations (each its own block).
+fn scale_blocks(spec: &DispersionSpec, j: usize, suffix: &str) -> Vec<Block> {
+    SCALES
+        .into_iter()
+        .filter_map(|s| {
+            let (d, source) = scale_dist(spec, s);
+            let name = format!("{source} − 1{suffix}");
+            d.map(|d| {
+                Block::scalar(scalar(
+                    &name,
+                    source,
+                    InputKind::Scale { scale: s, round: j },
+                    d,
+                ))
+            })
+        })
+        .collect()
+}
+
 impl InputSpace {
     /// The inputs of `spec` for a rocket whose own imperfection is `own`, fired `rounds` rounds
-    /// a sample.
+    /// a sample: the launch-level inputs, then each round's pairs and scales.
     pub fn new(spec: &DispersionSpec, own: &Imperfection, rounds: usize) -> InputSpace {
-        let mut inputs: Vec<Input> = Vec::new();
-        // Block-diagonal pieces: (first index, block matrix, size).
-        let mut blocks: Vec<(usize, Vec<f64>, usize)> = Vec::new();
-        let push_scalar = |inputs: &mut Vec<Input>, blocks: &mut Vec<_>, x: (Input, f64)| {
-            blocks.push((inputs.len(), vec![x.1], 1));
-            inputs.push(x.0);
-        };
-        let launch_items = [
-            (
-                &spec.elevation_error_rad,
-                "elevation error",
-                "elevation_error_rad",
-                InputKind::ElevationError,
-            ),
-            (
-                &spec.azimuth_error_rad,
-                "azimuth error",
-                "azimuth_error_rad",
-                InputKind::AzimuthError,
-            ),
-            (
-                &spec.launcher_frequency_scale,
-                "launcher frequency scale − 1",
-                "launcher_frequency_scale",
-                InputKind::LauncherFrequency,
-            ),
-            (
-                &spec.launcher_damping_scale,
-                "launcher damping scale − 1",
-                "launcher_damping_scale",
-                InputKind::LauncherDamping,
-            ),
-        ];
-        for (d, name, source, kind) in launch_items {
-            if let Some(d) = d {
-                push_scalar(&mut inputs, &mut blocks, scalar(name, source, kind, d));
-            }
-        }
-        match &spec.wind {
-            None => {}
-            Some(WindTolerance::PerAxis {
-                x_mps,
-                y_mps,
-                z_mps,
-            }) => {
-                for (axis, d) in [x_mps, y_mps, z_mps].into_iter().enumerate() {
-                    if let Some(d) = d {
-                        let name = ["wind x", "wind y", "wind z"][axis];
-                        push_scalar(
-                            &mut inputs,
-                            &mut blocks,
-                            scalar(name, "wind", InputKind::Wind { axis }, d),
-                        );
-                    }
-                }
-            }
-            Some(WindTolerance::UniformDirection { speed_mps }) => {
-                let v = 0.5 * speed_mps.second_moment();
-                for axis in 0..2 {
-                    push_scalar(
-                        &mut inputs,
-                        &mut blocks,
-                        (
-                            Input {
-                                name: ["wind x", "wind y"][axis].to_string(),
-                                source: "wind".into(),
-                                kind: InputKind::Wind { axis },
-                                mean: 0.0,
-                                std: v.sqrt(),
-                            },
-                            v,
-                        ),
-                    );
-                }
-            }
-        }
-        for (i, k) in spec.keys.iter().enumerate() {
-            let name = format!("{} − nominal", k.key);
-            let source = format!("key {}", k.key);
-            push_scalar(
-                &mut inputs,
-                &mut blocks,
-                scalar(&name, &source, InputKind::Key { index: i }, &k.distribution),
-            );
-        }
-        let suffix = |j: usize| {
-            if rounds > 1 {
+        let mut blocks = launch_blocks(spec);
+        for j in 0..rounds {
+            let suffix = if rounds > 1 {
                 format!(", round {}", j + 1)
             } else {
                 String::new()
+            };
+            let pairs = pair_block(spec, own, j, &suffix);
+            if !pairs.inputs.is_empty() {
+                blocks.push(pairs);
             }
-        };
-        for j in 0..rounds {
-            // The round's pairs: present when drawn, or when the roll turns an own pair.
-            let roll = spec.roll_at_ignition_uniform;
-            let present: Vec<Pair> = PAIRS
-                .into_iter()
-                .filter(|&p| pair_dist(spec, p).is_some() || (roll && pair_of(own, p) != [0.0; 2]))
-                .collect();
-            let q = 2 * present.len();
-            let mut block = vec![0.0; q * q];
-            for (a, &pa) in present.iter().enumerate() {
-                for (b, &pb) in present.iter().enumerate() {
-                    let half_m2 =
-                        |p: Pair| pair_dist(spec, p).map_or(0.0, |d| 0.5 * d.second_moment());
-                    let mut m = [[0.0; 2]; 2];
-                    if roll {
-                        let (oa, ob) = (pair_of(own, pa), pair_of(own, pb));
-                        let mut aa = [
-                            [oa[0] * ob[0], oa[0] * ob[1]],
-                            [oa[1] * ob[0], oa[1] * ob[1]],
-                        ];
-                        if a == b {
-                            aa[0][0] += half_m2(pa);
-                            aa[1][1] += half_m2(pa);
-                        }
-                        let tr = 0.5 * (aa[0][0] + aa[1][1]);
-                        let sk = 0.5 * (aa[1][0] - aa[0][1]);
-                        m = [[tr, -sk], [sk, tr]];
-                    } else if a == b {
-                        m = [[half_m2(pa), 0.0], [0.0, half_m2(pa)]];
-                    }
-                    for r in 0..2 {
-                        for c in 0..2 {
-                            block[(2 * a + r) * q + 2 * b + c] = m[r][c];
-                        }
-                    }
-                }
-            }
-            let first = inputs.len();
-            for (a, &p) in present.iter().enumerate() {
-                let own_p = pair_of(own, p);
-                for axis in 0..2 {
-                    let v = block[(2 * a + axis) * q + 2 * a + axis];
-                    inputs.push(Input {
-                        name: format!("{}{}", pair_names(p)[axis], suffix(j)),
-                        source: pair_source(p).into(),
-                        kind: InputKind::Pair {
-                            pair: p,
-                            round: j,
-                            axis,
-                        },
-                        mean: if roll { 0.0 } else { own_p[axis] },
-                        std: v.sqrt(),
-                    });
-                }
-            }
-            if q > 0 {
-                blocks.push((first, block, q));
-            }
-            for s in SCALES {
-                if let (Some(d), source) = scale_dist(spec, s) {
-                    let name = format!("{} − 1{}", source, suffix(j));
-                    push_scalar(
-                        &mut inputs,
-                        &mut blocks,
-                        scalar(&name, source, InputKind::Scale { scale: s, round: j }, d),
-                    );
-                }
-            }
+            blocks.extend(scale_blocks(spec, j, &suffix));
         }
-        let p = inputs.len();
+        let p: usize = blocks.iter().map(|b| b.inputs.len()).sum();
         let mut covariance = vec![0.0; p * p];
-        for (first, b, q) in blocks {
+        let mut inputs = Vec::with_capacity(p);
+        for b in blocks {
+            let (first, q) = (inputs.len(), b.inputs.len());
             for r in 0..q {
                 for c in 0..q {
-                    covariance[(first + r) * p + first + c] = b[r * q + c];
+                    covariance[(first + r) * p + first + c] = b.cov[r * q + c];
                 }
             }
+            inputs.extend(b.inputs);
         }
         InputSpace {
             inputs,
