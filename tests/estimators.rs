@@ -14,6 +14,7 @@
 //! With 400 seeds the coverage of a true 95 % interval has a standard deviation of 1.1 %, so
 //! 92–98 % is ±2.75 of them; the seeds are fixed, so the test is deterministic.
 
+use crate::common::files_of;
 use launchopt::analysis::montecarlo::draw::sample_draw;
 use launchopt::analysis::montecarlo::estimate::{Paired, Surrogate};
 use launchopt::analysis::montecarlo::inputs::InputSpace;
@@ -329,21 +330,6 @@ const MC: &str = "problems/cochran1980_montecarlo.toml";
 
 fn launchopt() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("launchopt").unwrap()
-}
-
-fn files_of(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
-            let e = e.unwrap();
-            (
-                e.file_name().to_string_lossy().to_string(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
 }
 
 /// Control variate on Sobol' draws: the same bytes for 1 and 2 threads and for 3 shards

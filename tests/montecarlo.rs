@@ -3,6 +3,7 @@
 //! intervals, zero dispersion, tolerance convergence, common random numbers, failures as data,
 //! bitwise determinism over threads and shards, and bad `[dispersion]` input.
 
+use crate::common::files_of;
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -342,21 +343,6 @@ fn paired_ratio_intervals_are_narrower_than_unpaired_ones() {
     eprintln!("paired {p:?}, unpaired {u:?}");
     assert!(p.high - p.low < 0.8 * (u.high - u.low));
     assert_eq!(p.value, u.value);
-}
-
-fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
-            let e = e.unwrap();
-            (
-                e.file_name().to_string_lossy().to_string(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
 }
 
 /// Byte-identical outputs for 1 and 2 threads, and for one process against 4 shards flown as

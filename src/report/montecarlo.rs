@@ -403,25 +403,20 @@ pub fn budget_rows(b: &Budget) -> Vec<[String; 7]> {
                     "—".into()
                 }
             };
-            [
-                r.source.clone(),
-                cell(r.compliant_var_m2[0], b.compliant_total_m2[0]),
-                cell(r.rigid_var_m2[0], b.rigid_total_m2[0]),
-                ratio(
-                    r.compliant_var_m2[0],
-                    r.rigid_var_m2[0],
-                    b.compliant_total_m2[0],
-                    b.rigid_total_m2[0],
-                ),
-                cell(r.compliant_var_m2[1], b.compliant_total_m2[1]),
-                cell(r.rigid_var_m2[1], b.rigid_total_m2[1]),
-                ratio(
-                    r.compliant_var_m2[1],
-                    r.rigid_var_m2[1],
-                    b.compliant_total_m2[1],
-                    b.rigid_total_m2[1],
-                ),
-            ]
+            let axis = |k: usize| {
+                [
+                    cell(r.compliant_var_m2[k], b.compliant_total_m2[k]),
+                    cell(r.rigid_var_m2[k], b.rigid_total_m2[k]),
+                    ratio(
+                        r.compliant_var_m2[k],
+                        r.rigid_var_m2[k],
+                        b.compliant_total_m2[k],
+                        b.rigid_total_m2[k],
+                    ),
+                ]
+            };
+            let ([a0, a1, a2], [d0, d1, d2]) = (axis(0), axis(1));
+            [r.source.clone(), a0, a1, a2, d0, d1, d2]
         })
         .collect();
     rows.push([

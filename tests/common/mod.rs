@@ -100,3 +100,19 @@ pub fn signal_and_wait(
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// Every file of an output directory with its bytes, sorted by name (for byte-identity checks).
+pub fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().to_string(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
