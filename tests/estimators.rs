@@ -14,11 +14,11 @@
 //! With 400 seeds the coverage of a true 95 % interval has a standard deviation of 1.1 %, so
 //! 92–98 % is ±2.75 of them; the seeds are fixed, so the test is deterministic.
 
-use crate::common::files_of;
+use launchopt::analysis::montecarlo::bootstrap::PairIntervals;
 use launchopt::analysis::montecarlo::draw::sample_draw;
 use launchopt::analysis::montecarlo::estimate::{Paired, Surrogate};
 use launchopt::analysis::montecarlo::inputs::InputSpace;
-use launchopt::analysis::montecarlo::linear::{side_map, ReferenceInputs};
+use launchopt::analysis::montecarlo::linear::{side_map, ReferenceInputs, ReferenceStats, SideMap};
 use launchopt::analysis::montecarlo::{Bootstrap, Statistic};
 use launchopt::model::dispersion::{DispersionSpec, Sampling};
 use launchopt::model::imperfection::Imperfection;
@@ -96,28 +96,87 @@ fn truth(space: &InputSpace) -> Truth {
     }
 }
 
+/// An analytic map `f(u, rigid)` with its linear maps and their reference statistics: what a
+/// run builds from its Jacobian flights, here from the map itself.
+struct Harness<F: Fn(&[f64], bool) -> [f64; 2] + Sync> {
+    f: F,
+    space: InputSpace,
+    mc: SideMap,
+    mr: SideMap,
+    rc: ReferenceStats,
+    rr: ReferenceStats,
+    aim: [f64; 2],
+}
+
+impl<F: Fn(&[f64], bool) -> [f64; 2] + Sync> Harness<F> {
+    fn new(spec: &DispersionSpec, f: F) -> Self {
+        let space = InputSpace::new(spec, &Imperfection::default(), 1);
+        let fc = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, false)]) };
+        let fr = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, true)]) };
+        let mc = side_map(&space, false, &fc).unwrap();
+        let mr = side_map(&space, true, &fr).unwrap();
+        let refs = ReferenceInputs::new(spec, &space);
+        let aim = [5000.0, 0.0];
+        let (rc, rr) = (
+            mc.reference(&space, Some(&refs), aim),
+            mr.reference(&space, Some(&refs), aim),
+        );
+        Harness {
+            f,
+            space,
+            mc,
+            mr,
+            rc,
+            rr,
+            aim,
+        }
+    }
+
+    /// The intervals of samples 0 … n − 1 of `s`, with or without the control variate (over
+    /// its Sobol' scrambles when `s` samples them).
+    fn intervals(&self, s: &DispersionSpec, n: usize, cv: bool, b: &Bootstrap) -> PairIntervals {
+        let mean = self.space.means();
+        let us: Vec<Vec<f64>> = (0..n as u64)
+            .map(|i| self.space.values(&sample_draw(s, i, 1)))
+            .collect();
+        let c: Vec<[f64; 2]> = us.iter().map(|u| (self.f)(u, false)).collect();
+        let r: Vec<[f64; 2]> = us.iter().map(|u| (self.f)(u, true)).collect();
+        let ch: Vec<[f64; 2]> = us.iter().map(|u| self.mc.predict(u, &mean)[0]).collect();
+        let rh: Vec<[f64; 2]> = us.iter().map(|u| self.mr.predict(u, &mean)[0]).collect();
+        let scrambles = match s.sampling {
+            Sampling::Sobol { scrambles } => {
+                Some(((0..n).map(|i| i % scrambles).collect(), scrambles))
+            }
+            Sampling::Random => None,
+        };
+        Paired {
+            compliant: &c,
+            rigid: &r,
+            aim: self.aim,
+            surrogate: cv.then_some(Surrogate {
+                compliant: &ch,
+                rigid: &rh,
+                compliant_reference: &self.rc,
+                rigid_reference: &self.rr,
+            }),
+            scrambles,
+            cluster: 1,
+        }
+        .intervals(b)
+    }
+}
+
 #[test]
 fn every_estimators_intervals_cover_the_truth() {
-    let space = InputSpace::new(&spec(1, Sampling::Random), &Imperfection::default(), 1);
-    assert_eq!(space.len(), 5, "{:?}", space.inputs);
-    let t = truth(&space);
-    let fc = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![map(u, false)]) };
-    let fr = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![map(u, true)]) };
-    let mc = side_map(&space, false, &fc).unwrap();
-    let mr = side_map(&space, true, &fr).unwrap();
-    let refs = ReferenceInputs::new(&spec(1, Sampling::Random), &space);
-    let aim = [5000.0, 0.0];
-    let (rc, rr) = (
-        mc.reference(&space, Some(&refs), aim),
-        mr.reference(&space, Some(&refs), aim),
-    );
+    let h = Harness::new(&spec(1, Sampling::Random), map);
+    assert_eq!(h.space.len(), 5, "{:?}", h.space.inputs);
+    let t = truth(&h.space);
     let n = 256;
     let scrambles = 8;
     let b = Bootstrap {
         replicates: 400,
         ..Bootstrap::default()
     };
-    let mean = space.means();
     let mut bad = Vec::new();
     for (name, cv, sobol) in [
         ("plain", false, false),
@@ -135,31 +194,7 @@ fn every_estimators_intervals_cover_the_truth() {
                     Sampling::Random
                 };
                 let s = spec(10_000 + k, sampling);
-                let us: Vec<Vec<f64>> = (0..n as u64)
-                    .map(|i| space.values(&sample_draw(&s, i, 1)))
-                    .collect();
-                let c: Vec<[f64; 2]> = us.iter().map(|u| map(u, false)).collect();
-                let r: Vec<[f64; 2]> = us.iter().map(|u| map(u, true)).collect();
-                let ch: Vec<[f64; 2]> = us.iter().map(|u| mc.predict(u, &mean)[0]).collect();
-                let rh: Vec<[f64; 2]> = us.iter().map(|u| mr.predict(u, &mean)[0]).collect();
-                let bk = Bootstrap { seed: k, ..b };
-                let p = {
-                    Paired {
-                        compliant: &c,
-                        rigid: &r,
-                        aim,
-                        surrogate: cv.then_some(Surrogate {
-                            compliant: &ch,
-                            rigid: &rh,
-                            compliant_reference: &rc,
-                            rigid_reference: &rr,
-                        }),
-                        scrambles: sobol
-                            .then(|| ((0..n).map(|i| i % scrambles).collect(), scrambles)),
-                        cluster: 1,
-                    }
-                    .intervals(&bk)
-                };
+                let p = h.intervals(&s, n, cv, &Bootstrap { seed: k, ..b });
                 let v = |i: &launchopt::analysis::montecarlo::Interval| (i.value, i.low, i.high);
                 let none = (f64::NAN, f64::NAN, f64::NAN);
                 [
@@ -247,17 +282,7 @@ fn rqmc_intervals_hold_where_the_scrambles_are_precise() {
         Statistic::Cep.of(&c, [0.0; 2]) / Statistic::Cep.of(&r, [0.0; 2]),
         Statistic::SigmaDeflection.of(&c, [0.0; 2]) / Statistic::SigmaDeflection.of(&r, [0.0; 2]),
     ];
-    let fc = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, false)]) };
-    let fr = |u: &[f64]| -> Result<Vec<[f64; 2]>, String> { Ok(vec![f(u, true)]) };
-    let mc = side_map(&space, false, &fc).unwrap();
-    let mr = side_map(&space, true, &fr).unwrap();
-    let refs = ReferenceInputs::new(&spec2(1, Sampling::Random), &space);
-    let aim = [5000.0, 0.0];
-    let (rc, rr) = (
-        mc.reference(&space, Some(&refs), aim),
-        mr.reference(&space, Some(&refs), aim),
-    );
-    let mean = space.means();
+    let h = Harness::new(&spec2(1, Sampling::Random), f);
     let (n, scrambles, seeds) = (128usize, 8usize, 400u64);
     let mut bad = Vec::new();
     for cv in [false, true] {
@@ -265,27 +290,7 @@ fn rqmc_intervals_hold_where_the_scrambles_are_precise() {
             .into_par_iter()
             .map(|k| {
                 let s = spec2(70_000 + k, Sampling::Sobol { scrambles });
-                let us: Vec<Vec<f64>> = (0..n as u64)
-                    .map(|i| space.values(&sample_draw(&s, i, 1)))
-                    .collect();
-                let c: Vec<[f64; 2]> = us.iter().map(|u| f(u, false)).collect();
-                let r: Vec<[f64; 2]> = us.iter().map(|u| f(u, true)).collect();
-                let ch: Vec<[f64; 2]> = us.iter().map(|u| mc.predict(u, &mean)[0]).collect();
-                let rh: Vec<[f64; 2]> = us.iter().map(|u| mr.predict(u, &mean)[0]).collect();
-                let p = Paired {
-                    compliant: &c,
-                    rigid: &r,
-                    aim,
-                    surrogate: cv.then_some(Surrogate {
-                        compliant: &ch,
-                        rigid: &rh,
-                        compliant_reference: &rc,
-                        rigid_reference: &rr,
-                    }),
-                    scrambles: Some(((0..n).map(|i| i % scrambles).collect(), scrambles)),
-                    cluster: 1,
-                }
-                .intervals(&Bootstrap::default());
+                let p = h.intervals(&s, n, cv, &Bootstrap::default());
                 let inside = |i: Option<&launchopt::analysis::montecarlo::Interval>, x: f64| {
                     i.is_some_and(|i| i.low <= x && x <= i.high)
                 };
@@ -355,23 +360,7 @@ fn control_variate_with_sobol_is_deterministic_across_threads_and_shards() {
             .assert()
             .success();
     };
-    run(&["--threads", "1", "--out", t.join("one").to_str().unwrap()]);
-    run(&["--threads", "2", "--out", t.join("two").to_str().unwrap()]);
-    let one = files_of(&t.join("one"));
-    assert_eq!(one, files_of(&t.join("two")));
-    let mut shards = Vec::new();
-    for k in 0..3 {
-        let f = t.join(format!("s{k}.json"));
-        run(&["--shard", &format!("{k}/3"), "--out", f.to_str().unwrap()]);
-        shards.push(f.to_str().unwrap().to_string());
-    }
-    let merged = t.join("merged");
-    launchopt()
-        .args(["merge", merged.to_str().unwrap()])
-        .args(&shards)
-        .assert()
-        .success();
-    assert_eq!(one, files_of(&merged));
+    crate::common::threads_and_shards_agree(t, 3, &run);
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(t.join("one/montecarlo.json")).unwrap()).unwrap();
     assert_eq!(json["dispersion"]["estimator"], "control_variate");

@@ -3,7 +3,6 @@
 //! intervals, zero dispersion, tolerance convergence, common random numbers, failures as data,
 //! bitwise determinism over threads and shards, and bad `[dispersion]` input.
 
-use crate::common::files_of;
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -359,24 +358,8 @@ fn threads_and_shards_give_the_same_bytes() {
             .assert()
             .success();
     };
-    run(&["--threads", "1", "--out", t.join("one").to_str().unwrap()]);
-    run(&["--threads", "2", "--out", t.join("two").to_str().unwrap()]);
-    let one = files_of(&t.join("one"));
+    let (one, shards) = crate::common::threads_and_shards_agree(t, 4, &run);
     assert!(one.iter().any(|(n, _)| n == "samples.csv") && one.len() == 7);
-    assert_eq!(one, files_of(&t.join("two")));
-    let mut shards = Vec::new();
-    for k in 0..4 {
-        let f = t.join(format!("s{k}.json"));
-        run(&["--shard", &format!("{k}/4"), "--out", f.to_str().unwrap()]);
-        shards.push(f.to_str().unwrap().to_string());
-    }
-    let merged = t.join("merged");
-    launchopt()
-        .args(["merge", merged.to_str().unwrap()])
-        .args(&shards)
-        .assert()
-        .success();
-    assert_eq!(one, files_of(&merged));
     // A shard of another run (another seed: another problem hash).
     let other = t.join("other.json");
     run(&[

@@ -215,39 +215,7 @@ pub fn write_all(
     if let Some(o) = &r.best.details.salvo {
         salvo_table(&mut md, o);
     }
-    if let Some(m) = &report.montecarlo {
-        let _ = writeln!(md, "### Monte Carlo at the optimum\n");
-        montecarlo_table(&mut md, m);
-        if let Some(b) = &m.budget {
-            md.push_str(
-                &super::montecarlo::budget_markdown(b)
-                    .replace("## Error budget", "### Error budget at the optimum"),
-            );
-        }
-    }
-    let proxy = proxy_lines(report, obj.spec().variables.first().map(|v| v.key.as_str()));
-    if !proxy.is_empty() {
-        let _ = writeln!(md, "### The one-rocket proxy beside the impact pattern\n");
-        for line in proxy {
-            let _ = writeln!(md, "{line}\n");
-        }
-    }
-    if let Some(m) = &report.out_of_sample {
-        let _ = writeln!(
-            md,
-            "### Out-of-sample check\n\nThe optimum was chosen on samples 0 … {} of seed {}; the same design scored on the independent sample set of seed {}:\n",
-            m.identity.samples.saturating_sub(1),
-            report
-                .montecarlo
-                .as_ref()
-                .map_or(m.identity.seed, |x| x.identity.seed),
-            m.identity.seed
-        );
-        montecarlo_table(&mut md, m);
-        for line in straddles_one(m) {
-            let _ = writeln!(md, "{line}\n");
-        }
-    }
+    montecarlo_sections(&mut md, obj, report);
     let _ = writeln!(md, "## Every distinct local optimum\n\n| # | design | ratio | max violation | start | evaluations |\n|---|---|---|---|---|---|");
     for (i, o) in r.optima.iter().enumerate() {
         let _ = writeln!(
@@ -416,6 +384,44 @@ pub fn write_all(
 
 /// The Monte Carlo statistics of the optimum beside its rigid reference, with 95 % bootstrap
 /// intervals, in metres and mrad at the nominal range.
+/// A Monte Carlo objective's sections: the optimum's pattern and error budget, the one-rocket
+/// proxy beside it, and the out-of-sample check.
+fn montecarlo_sections(md: &mut String, obj: &Objective, report: &SolveReport) {
+    if let Some(m) = &report.montecarlo {
+        let _ = writeln!(md, "### Monte Carlo at the optimum\n");
+        montecarlo_table(md, m);
+        if let Some(b) = &m.budget {
+            md.push_str(
+                &super::montecarlo::budget_markdown(b)
+                    .replace("## Error budget", "### Error budget at the optimum"),
+            );
+        }
+    }
+    let proxy = proxy_lines(report, obj.spec().variables.first().map(|v| v.key.as_str()));
+    if !proxy.is_empty() {
+        let _ = writeln!(md, "### The one-rocket proxy beside the impact pattern\n");
+        for line in proxy {
+            let _ = writeln!(md, "{line}\n");
+        }
+    }
+    if let Some(m) = &report.out_of_sample {
+        let _ = writeln!(
+            md,
+            "### Out-of-sample check\n\nThe optimum was chosen on samples 0 … {} of seed {}; the same design scored on the independent sample set of seed {}:\n",
+            m.identity.samples.saturating_sub(1),
+            report
+                .montecarlo
+                .as_ref()
+                .map_or(m.identity.seed, |x| x.identity.seed),
+            m.identity.seed
+        );
+        montecarlo_table(md, m);
+        for line in straddles_one(m) {
+            let _ = writeln!(md, "{line}\n");
+        }
+    }
+}
+
 /// The one-rocket proxy beside the impact pattern, and what the error budget says of the gap.
 pub fn proxy_lines(report: &SolveReport, variable: Option<&str>) -> Vec<String> {
     let (Some(p), Some(m)) = (&report.proxy, &report.montecarlo) else {

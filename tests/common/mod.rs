@@ -116,3 +116,41 @@ pub fn files_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v.sort();
     v
 }
+
+/// Run a Monte Carlo command (`run` adds the output flags) with 1 and 2 threads and as
+/// `shards` shard processes merged, assert that the three output sets are byte-identical, and
+/// return the one-thread set with the shard files' paths.
+pub fn threads_and_shards_agree(
+    dir: &Path,
+    shards: usize,
+    run: &dyn Fn(&[&str]),
+) -> (Vec<(String, Vec<u8>)>, Vec<String>) {
+    run(&["--threads", "1", "--out", dir.join("one").to_str().unwrap()]);
+    run(&["--threads", "2", "--out", dir.join("two").to_str().unwrap()]);
+    let one = files_of(&dir.join("one"));
+    assert_eq!(one, files_of(&dir.join("two")), "1 and 2 threads differ");
+    let mut files = Vec::new();
+    for k in 0..shards {
+        let f = dir.join(format!("s{k}.json"));
+        run(&[
+            "--shard",
+            &format!("{k}/{shards}"),
+            "--out",
+            f.to_str().unwrap(),
+        ]);
+        files.push(f.to_str().unwrap().to_string());
+    }
+    let merged = dir.join("merged");
+    assert_cmd::Command::cargo_bin("launchopt")
+        .unwrap()
+        .args(["merge", merged.to_str().unwrap()])
+        .args(&files)
+        .assert()
+        .success();
+    assert_eq!(
+        one,
+        files_of(&merged),
+        "one process and merged shards differ"
+    );
+    (one, files)
+}
