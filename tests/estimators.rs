@@ -7,8 +7,9 @@
 //! (normal), a drag deviation (uniform), an impulse deviation (truncated normal, asymmetric
 //! bounds: skewed) and the two components of a thrust misalignment (Rayleigh magnitude with a
 //! uniform roll), plus quadratic terms in the misalignment's magnitude and the impulse and a
-//! bilinear elevation × drag term, which together put about 3 % of σ² range and 2 % of σ²
-//! deflection outside the linear map. The truth is a plain sample of 2²¹ points of the same
+//! bilinear elevation × drag term, which together put about 2 % of σ² range and 1 % of σ²
+//! deflection outside the linear map (from the terms' variances: 7.4 against 330 m², 1.2
+//! against 106 m², compliant side). The truth is a plain sample of 2²¹ points of the same
 //! map (its own relative error ≈ 0.05 %, against interval half-widths of 1–6 %).
 //!
 //! With 400 seeds the coverage of a true 95 % interval has a standard deviation of 1.1 %, so
