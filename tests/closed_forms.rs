@@ -245,6 +245,7 @@ fn detent_phase_launcher_matches_e8() {
             l.pitch.inertia_kgm2
         };
         sys.integrator.tolerances = tight();
+        sys.integrator.contact = tight();
         let (m, it) = (
             sys.rocket.mass_kg.ignition,
             sys.rocket.inertia_transverse_kgm2.ignition,

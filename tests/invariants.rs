@@ -273,6 +273,8 @@ fn converges_when_tolerance_is_halved() {
     let mut half = sys.clone();
     half.integrator.tolerances.rtol *= 0.5;
     half.integrator.tolerances.atol *= 0.5;
+    half.integrator.contact.rtol *= 0.5;
+    half.integrator.contact.atol *= 0.5;
     let a = base.run(false).expect("flies").summary.end;
     let b = base
         .with_scenario(half)
@@ -305,6 +307,7 @@ fn events_are_located_to_a_nanosecond() {
     let base = Simulator::new(sys.clone()).expect("sim");
     let mut fine = sys.clone();
     fine.integrator.tolerances = tight();
+    fine.integrator.contact = tight();
     let a = base.run(false).expect("flies").summary;
     let b = base.with_scenario(fine).run(false).expect("flies").summary;
     // EOG times.

@@ -50,7 +50,6 @@ const LAYERS: [(f64, f64); 7] = [
     (51_000.0, -0.0028),
     (71_000.0, -0.002),
 ];
-const TOP_GEOPOTENTIAL_M: f64 = 84_852.0;
 
 fn speed_of_sound(t: f64) -> f64 {
     (GAMMA * R_AIR * t).sqrt()
@@ -66,6 +65,7 @@ impl Atmosphere {
     }
 
     /// Properties at geometric altitude `h_m` above the launch site.
+    #[inline]
     pub fn at(&self, h_m: f64) -> Air {
         match *self {
             Atmosphere::Constant {
@@ -140,8 +140,10 @@ fn upper_density(z_km: f64) -> f64 {
     (r0.ln() + f * (r1.ln() - r0.ln())).exp()
 }
 
-/// US Standard Atmosphere 1976 (NOAA-S/T 76-1562): eqs. 18, 23, 33a/b, 42 below 86 km; above,
-/// the upper atmosphere of [`upper_temperature`] and [`upper_density`].
+/// US Standard Atmosphere 1976 (NOAA-S/T 76-1562): eqs. 18, 23, 33a/b, 42 below 86 km (from
+/// the layers' tables, [`layer_tables`]); above, the upper atmosphere of [`upper_temperature`]
+/// and [`upper_density`].
+#[inline]
 fn us1976(z_m: f64) -> Air {
     if z_m > Z_86_M {
         let z_km = z_m / 1000.0;
@@ -155,90 +157,115 @@ fn us1976(z_m: f64) -> Air {
         };
     }
     let z = z_m.max(-5_000.0);
-    // Geopotential altitude (US-1976 eq. 18).
-    let h = (R_EARTH_US76 * z / (R_EARTH_US76 + z)).min(TOP_GEOPOTENTIAL_M);
-    let bases = layer_bases();
+    let tables = layer_tables();
     let mut i = 0;
-    while i + 1 < LAYERS.len() && h > LAYERS[i + 1].0 {
+    while i + 1 < tables.len() && z > tables[i + 1].z0 {
         i += 1;
     }
-    let (t_base, _) = bases[i];
-    // Temperature exactly linear in h within a layer (US-1976 eq. 23); the pressure from the
-    // layer's table ([`pressure_tables`]).
-    let t = t_base + LAYERS[i].1 * (h - LAYERS[i].0);
-    let p = pressure_tables()[i].at(h);
-    Air {
-        density_kgm3: p / (R_AIR * t),
-        temperature_k: t,
-        speed_of_sound_mps: speed_of_sound(t),
-    }
+    tables[i].at(z)
 }
 
-/// Node spacing of the pressure tables, geopotential m (at most; each layer divides its
-/// height into equal cells).
+/// The exact lower-atmosphere properties at geometric altitude `z` in layer `i` (US-1976 eq. 18
+/// for the geopotential altitude h = r₀ z / (r₀ + z), eq. 23 for the temperature, eqs. 33a/b for
+/// the pressure, eq. 42 for the density) and their derivatives along z: dh/dz = (r₀/(r₀ + z))²,
+/// dT/dz = L dh/dz, dρ/dz = −ρ (g₀/R + L) / T · dh/dz (the hydrostatic equation, eq. 31, with
+/// ρ = p/(RT)), da/dz = γ R (dT/dz) / (2a).
+fn layer_exact(i: usize, z: f64) -> [(f64, f64); 3] {
+    let (hb, lapse) = LAYERS[i];
+    let (t_b, p_b) = layer_bases()[i];
+    let h = R_EARTH_US76 * z / (R_EARTH_US76 + z);
+    let dh_dz = (R_EARTH_US76 / (R_EARTH_US76 + z)).powi(2);
+    let (t, p) = layer(t_b, p_b, lapse, h - hb);
+    let rho = p / (R_AIR * t);
+    let a = speed_of_sound(t);
+    let dt = lapse * dh_dz;
+    [
+        (rho, -rho * (G0 / R_AIR + lapse) / t * dh_dz),
+        (t, dt),
+        (a, GAMMA * R_AIR * dt / (2.0 * a)),
+    ]
+}
+
+/// Node spacing of the layer tables, geometric m (at most; each layer divides its height
+/// into equal cells).
 const TABLE_STEP_M: f64 = 25.0;
-/// The lowest geopotential altitude tabulated (below −5 km geometric).
-const TABLE_BOTTOM_M: f64 = -5_100.0;
+/// The lowest geometric altitude tabulated (the model holds −5 km below it).
+const TABLE_BOTTOM_M: f64 = -5_000.0;
 
-/// One layer's pressure against geopotential altitude at equal steps: p and dp/dh =
-/// −g₀ p / (R T) (the hydrostatic equation, US-1976 eq. 31) at every node, from the exact
-/// layer formula ([`layer`]), interpolated by cubic Hermite. Within a layer p is smooth (the
-/// kinks of the temperature profile are at the layer bases, which are nodes), with a scale
-/// height H ≥ 6.3 km: the interpolation error is below (Δ/H)⁴/384 ≈ 1e-12 relative
-/// (`tests::pressure_tables_match_the_layer_formula` measures it). It replaces a `powf` per
-/// call: the largest single cost of a flight's right-hand side (reports/performance.md).
-struct PressureTable {
-    h0: f64,
-    step: f64,
-    p: Vec<f64>,
-    dp: Vec<f64>,
+/// One layer's density, temperature and speed of sound against geometric altitude at equal
+/// steps, each with its derivative at every node, from the exact layer formulas
+/// ([`layer_exact`]), interpolated by cubic Hermite. Within a layer each is smooth (the kinks
+/// of the temperature profile are at the layer bases, which are nodes), the density with a
+/// scale height H ≥ 5.9 km: the interpolation error is below (Δ/H)⁴/384 ≈ 1e-12 relative
+/// (`tests::layer_tables_match_the_layer_formulas` measures it). It replaces, on every
+/// right-hand side, a `powf` and then the divisions and the square root of the formulas
+/// (the atmosphere was the largest single cost of a flight's right-hand side:
+/// reports/performance.md).
+struct LayerTable {
+    /// The layer's base (the table's first node), geometric m.
+    z0: f64,
+    /// 1 / node spacing, 1/m.
+    inv_step: f64,
+    /// Per node: (ρ, T, a) and their derivatives times the node spacing (the Hermite basis'
+    /// tangents).
+    values: Vec<[f64; 3]>,
+    tangents: Vec<[f64; 3]>,
 }
 
-impl PressureTable {
+impl LayerTable {
     #[inline]
-    fn at(&self, h: f64) -> f64 {
-        let x = ((h - self.h0) / self.step).max(0.0);
-        let k = (x as usize).min(self.p.len() - 2);
+    fn at(&self, z: f64) -> Air {
+        let x = ((z - self.z0) * self.inv_step).max(0.0);
+        let k = (x as usize).min(self.values.len() - 2);
         let u = x - k as f64;
-        let (p0, p1) = (self.p[k], self.p[k + 1]);
-        let (m0, m1) = (self.dp[k] * self.step, self.dp[k + 1] * self.step);
         let u2 = u * u;
         let u3 = u2 * u;
-        (2.0 * u3 - 3.0 * u2 + 1.0) * p0
-            + (u3 - 2.0 * u2 + u) * m0
-            + (-2.0 * u3 + 3.0 * u2) * p1
-            + (u3 - u2) * m1
+        let (h00, h10) = (2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u);
+        let (h01, h11) = (-2.0 * u3 + 3.0 * u2, u3 - u2);
+        let (v0, v1) = (&self.values[k], &self.values[k + 1]);
+        let (m0, m1) = (&self.tangents[k], &self.tangents[k + 1]);
+        let f = |j: usize| h00 * v0[j] + h10 * m0[j] + h01 * v1[j] + h11 * m1[j];
+        Air {
+            density_kgm3: f(0),
+            temperature_k: f(1),
+            speed_of_sound_mps: f(2),
+        }
     }
 }
 
-/// The pressure table of every layer (built once).
-fn pressure_tables() -> &'static [PressureTable; 7] {
-    static TABLES: std::sync::OnceLock<[PressureTable; 7]> = std::sync::OnceLock::new();
+/// The geometric altitude of geopotential altitude `h` (US-1976 eq. 18 inverted).
+fn geometric(h: f64) -> f64 {
+    R_EARTH_US76 * h / (R_EARTH_US76 - h)
+}
+
+/// The table of every layer (built once).
+fn layer_tables() -> &'static [LayerTable; 7] {
+    static TABLES: std::sync::OnceLock<[LayerTable; 7]> = std::sync::OnceLock::new();
     TABLES.get_or_init(|| {
-        let bases = layer_bases();
         std::array::from_fn(|i| {
-            let (hb, lapse) = LAYERS[i];
-            let lo = if i == 0 { TABLE_BOTTOM_M } else { hb };
-            let hi = if i + 1 < LAYERS.len() {
-                LAYERS[i + 1].0
+            let lo = if i == 0 {
+                TABLE_BOTTOM_M
             } else {
-                TOP_GEOPOTENTIAL_M
+                geometric(LAYERS[i].0)
+            };
+            let hi = if i + 1 < LAYERS.len() {
+                geometric(LAYERS[i + 1].0)
+            } else {
+                Z_86_M
             };
             let cells = ((hi - lo) / TABLE_STEP_M).ceil().max(1.0) as usize;
             let step = (hi - lo) / cells as f64;
-            let (t_b, p_b) = bases[i];
-            let (mut p, mut dp) = (Vec::with_capacity(cells + 1), Vec::with_capacity(cells + 1));
-            for k in 0..=cells {
-                let h = lo + step * k as f64;
-                let (t, pk) = layer(t_b, p_b, lapse, h - hb);
-                p.push(pk);
-                dp.push(-G0 * pk / (R_AIR * t));
-            }
-            PressureTable {
-                h0: lo,
-                step,
-                p,
-                dp,
+            let (values, tangents) = (0..=cells)
+                .map(|k| {
+                    let e = layer_exact(i, lo + step * k as f64);
+                    (e.map(|(v, _)| v), e.map(|(_, d)| d * step))
+                })
+                .unzip();
+            LayerTable {
+                z0: lo,
+                inv_step: 1.0 / step,
+                values,
+                tangents,
             }
         })
     })
@@ -298,7 +325,8 @@ mod tests {
     #[test]
     fn us1976_upper_atmosphere() {
         let lower = {
-            let h = (R_EARTH_US76 * Z_86_M / (R_EARTH_US76 + Z_86_M)).min(TOP_GEOPOTENTIAL_M);
+            // 84 852 m geopotential: the top of the last layer.
+            let h = (R_EARTH_US76 * Z_86_M / (R_EARTH_US76 + Z_86_M)).min(84_852.0);
             let i = LAYERS.len() - 1;
             let (t_b, p_b) = layer_bases()[i];
             let (t, p) = layer(t_b, p_b, LAYERS[i].1, h - LAYERS[i].0);
@@ -342,25 +370,44 @@ mod tests {
         }
     }
 
-    /// The tabulated pressure against the layer formula it replaces, every 7.3 m from −5 km to
-    /// 84.85 km geopotential: relative error below 1e-11 (measured: see the message).
+    /// The tabulated density, temperature and speed of sound against the layer formulas they
+    /// replace, every 7.3 m from −5 km to 86 km geometric: relative errors below 1e-11
+    /// (measured: see the message), and equal to them at the layer bases.
     #[test]
-    fn pressure_tables_match_the_layer_formula() {
-        let bases = layer_bases();
-        let mut worst: f64 = 0.0;
-        let mut h = -5_000.0;
-        while h < TOP_GEOPOTENTIAL_M {
+    fn layer_tables_match_the_layer_formulas() {
+        let mut worst = [0.0f64; 3];
+        let mut z = TABLE_BOTTOM_M;
+        while z < Z_86_M {
+            let tables = layer_tables();
             let mut i = 0;
-            while i + 1 < LAYERS.len() && h > LAYERS[i + 1].0 {
+            while i + 1 < tables.len() && z > tables[i + 1].z0 {
                 i += 1;
             }
-            let (_, exact) = layer(bases[i].0, bases[i].1, LAYERS[i].1, h - LAYERS[i].0);
-            let table = pressure_tables()[i].at(h);
-            worst = worst.max((table / exact - 1.0).abs());
-            h += 7.3;
+            let exact = layer_exact(i, z);
+            let a = us1976(z);
+            for (j, v) in [a.density_kgm3, a.temperature_k, a.speed_of_sound_mps]
+                .iter()
+                .enumerate()
+            {
+                worst[j] = worst[j].max((v / exact[j].0 - 1.0).abs());
+            }
+            z += 7.3;
         }
-        assert!(worst < 1e-11, "largest relative pressure error {worst:e}");
-        eprintln!("largest relative pressure error of the tables: {worst:e}");
+        assert!(
+            worst.iter().all(|&w| w < 1e-11),
+            "largest relative errors (ρ, T, a) {worst:?}"
+        );
+        eprintln!(
+            "largest relative errors of the tables (density, temperature, sound speed): {worst:?}"
+        );
+        for (i, &(hb, _)) in LAYERS.iter().enumerate().skip(1) {
+            let z = geometric(hb);
+            let exact = layer_exact(i, z);
+            assert!(
+                (us1976(z).density_kgm3 / exact[0].0 - 1.0).abs() < 1e-14,
+                "layer {i}"
+            );
+        }
     }
 
     #[test]

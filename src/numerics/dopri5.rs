@@ -5,8 +5,8 @@
 
 use nalgebra::SVector;
 
-use super::events::{find_event, Event, Interpolant};
-use super::ode::{eval_rhs, scaled_rms, OdeSystem, Outcome};
+use super::events::{Event, Interpolant};
+use super::ode::{end_of_step, eval_rhs, next_step, scaled_rms, OdeSystem, Outcome};
 use super::settings::Tolerances;
 use super::NumericsError as IntegrationError;
 
@@ -64,14 +64,17 @@ const FAC_SHRINK: f64 = 5.0;
 /// Largest step growth per step (h_new <= h / FAC_GROW).
 const FAC_GROW: f64 = 0.2;
 
-/// Hairer's starting-step heuristic (HNW I, II.4), with RMS norms. Costs one rhs evaluation.
-fn initial_step<const N: usize, S: OdeSystem<N>>(
+/// Hairer's starting-step heuristic (HNW I, II.4), with RMS norms, for a method of `order`
+/// (5 here, 8 for DOP853). Costs one rhs evaluation.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn initial_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
     y0: &SVector<f64, N>,
     f0: &SVector<f64, N>,
     span: f64,
     tol: &Tolerances,
+    order: i32,
     evals: &mut usize,
 ) -> Result<f64, IntegrationError> {
     let d0 = scaled_rms(y0, y0, y0, tol);
@@ -89,7 +92,7 @@ fn initial_step<const N: usize, S: OdeSystem<N>>(
     let h1 = if dmax <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
-        (0.01 / dmax).powf(0.2)
+        (0.01 / dmax).powf(1.0 / f64::from(order))
     };
     Ok((100.0 * h0).min(h1).min(tol.h_max).min(span))
 }
@@ -157,7 +160,7 @@ pub(crate) fn dopri5<const N: usize, S: OdeSystem<N>>(
     let mut h = if tol.h_initial > 0.0 {
         tol.h_initial
     } else {
-        initial_step(sys, t0, &y0, &k1, t_end - t0, tol, &mut evals)?
+        initial_step(sys, t0, &y0, &k1, t_end - t0, tol, 5, &mut evals)?
     };
     h = h.max(tol.h_min).min(tol.h_max);
 
@@ -168,53 +171,47 @@ pub(crate) fn dopri5<const N: usize, S: OdeSystem<N>>(
     let mut first_step = true;
 
     loop {
-        if steps + rejected >= tol.max_steps {
-            return Err(IntegrationError::TooManySteps {
-                t,
-                max: tol.max_steps,
-            });
-        }
-        let mut hh = h.min(tol.h_max);
-        let last = t + 1.01 * hh >= t_end;
-        let t_new = if last {
-            hh = t_end - t;
-            t_end
-        } else {
-            if hh < tol.h_min || t + hh <= t {
-                return Err(IntegrationError::StepCollapse { t, h: hh });
-            }
-            t + hh
-        };
+        let (hh, t_new, last) = next_step(t, h, t_end, steps + rejected, tol)?;
 
+        // Stage arguments component by component, in nalgebra's operation order (the same
+        // bits as `y + (k1 * a1 + k2 * a2 + …) * h`, without the temporaries).
         let k2 = eval_rhs(sys, t + C2 * hh, &(y + k1 * (A21 * hh)), &mut evals)?;
         let k3 = eval_rhs(
             sys,
             t + C3 * hh,
-            &(y + (k1 * A31 + k2 * A32) * hh),
+            &SVector::from_fn(|i, _| y[i] + (k1[i] * A31 + k2[i] * A32) * hh),
             &mut evals,
         )?;
         let k4 = eval_rhs(
             sys,
             t + C4 * hh,
-            &(y + (k1 * A41 + k2 * A42 + k3 * A43) * hh),
+            &SVector::from_fn(|i, _| y[i] + (k1[i] * A41 + k2[i] * A42 + k3[i] * A43) * hh),
             &mut evals,
         )?;
         let k5 = eval_rhs(
             sys,
             t + C5 * hh,
-            &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * hh),
+            &SVector::from_fn(|i, _| {
+                y[i] + (k1[i] * A51 + k2[i] * A52 + k3[i] * A53 + k4[i] * A54) * hh
+            }),
             &mut evals,
         )?;
         let k6 = eval_rhs(
             sys,
             t_new,
-            &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * hh),
+            &SVector::from_fn(|i, _| {
+                y[i] + (k1[i] * A61 + k2[i] * A62 + k3[i] * A63 + k4[i] * A64 + k5[i] * A65) * hh
+            }),
             &mut evals,
         )?;
-        let y_new = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * hh;
+        let y_new = SVector::from_fn(|i, _| {
+            y[i] + (k1[i] * A71 + k3[i] * A73 + k4[i] * A74 + k5[i] * A75 + k6[i] * A76) * hh
+        });
         let k7 = eval_rhs(sys, t_new, &y_new, &mut evals)?;
 
-        let err_vec = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hh;
+        let err_vec = SVector::from_fn(|i, _| {
+            (k1[i] * E1 + k3[i] * E3 + k4[i] * E4 + k5[i] * E5 + k6[i] * E6 + k7[i] * E7) * hh
+        });
         let err = scaled_rms(&err_vec, &y, &y_new, tol);
 
         if err <= 1.0 {
@@ -229,33 +226,34 @@ pub(crate) fn dopri5<const N: usize, S: OdeSystem<N>>(
             facold = err.max(1e-4);
             reject_prev = false;
 
-            if !events.is_empty() {
-                let hit = find_event(events, g_prev, t, t_new, &y_new, first_step, || {
-                    DpDense::new(t, hh, &y, &y_new, [&k1, &k2, &k3, &k4, &k5, &k6, &k7])
-                });
-                if let Some((idx, te, ye)) = hit {
-                    observer(te, &ye);
-                    return Ok(Outcome {
-                        t: te,
-                        y: ye,
-                        event: Some(idx),
-                        steps,
-                        rejected,
-                        rhs_evals: evals,
-                        h_next: h_new,
-                    });
-                }
-            }
-            observer(t_new, &y_new);
-            if last {
+            let stop = end_of_step(
+                events,
+                g_prev,
+                (t, t_new),
+                &y_new,
+                first_step,
+                last,
+                || {
+                    Ok(DpDense::new(
+                        t,
+                        hh,
+                        &y,
+                        &y_new,
+                        [&k1, &k2, &k3, &k4, &k5, &k6, &k7],
+                    ))
+                },
+                observer,
+            )?;
+            if let Some((t_stop, y_stop, event)) = stop {
                 return Ok(Outcome {
-                    t: t_new,
-                    y: y_new,
-                    event: None,
+                    t: t_stop,
+                    y: y_stop,
+                    event,
                     steps,
                     rejected,
                     rhs_evals: evals,
-                    h_next: h_new.max(h),
+                    // After an event, the controller's proposal; at the end, the unclipped one.
+                    h_next: if event.is_some() { h_new } else { h_new.max(h) },
                 });
             }
             first_step = false;

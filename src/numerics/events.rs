@@ -4,6 +4,8 @@
 
 use nalgebra::SVector;
 
+use super::NumericsError;
+
 /// Crossing direction of an event function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Direction {
@@ -143,7 +145,8 @@ fn brent<F: FnMut(f64) -> f64>(mut f: F, a0: f64, b0: f64, fa0: f64, fb0: f64) -
 
 /// Check all events over the accepted step `[ta, tb]` and return the earliest terminal event
 /// `(index, t, y)`. `g_prev` holds g at `ta` on entry and g at `tb` on exit. The interpolant is
-/// only built when some event crosses.
+/// only built when some event crosses (building it may evaluate the right-hand side, DOP853's
+/// three extra stages, and fail).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn find_event<const N: usize, I: Interpolant<N>>(
     events: &[Event<'_, N>],
@@ -152,8 +155,8 @@ pub(crate) fn find_event<const N: usize, I: Interpolant<N>>(
     tb: f64,
     y_b: &SVector<f64, N>,
     first_step: bool,
-    make_interp: impl FnOnce() -> I,
-) -> Option<(usize, f64, SVector<f64, N>)> {
+    make_interp: impl FnOnce() -> Result<I, NumericsError>,
+) -> Result<Option<(usize, f64, SVector<f64, N>)>, NumericsError> {
     let mut make = Some(make_interp);
     let mut interp: Option<I> = None;
     let mut best: Option<(usize, f64)> = None;
@@ -171,7 +174,7 @@ pub(crate) fn find_event<const N: usize, I: Interpolant<N>>(
             tb
         } else {
             if interp.is_none() {
-                interp = make.take().map(|m| m());
+                interp = make.take().map(|m| m()).transpose()?;
             }
             match interp.as_ref() {
                 Some(p) => brent(|t| (ev.g)(t, &p.eval(t)), ta, tb, ga, gb),
@@ -186,7 +189,9 @@ pub(crate) fn find_event<const N: usize, I: Interpolant<N>>(
             best = Some((i, tr));
         }
     }
-    let (i, tr) = best?;
+    let Some((i, tr)) = best else {
+        return Ok(None);
+    };
     let y = if tr >= tb {
         *y_b
     } else {
@@ -195,5 +200,5 @@ pub(crate) fn find_event<const N: usize, I: Interpolant<N>>(
             None => *y_b,
         }
     };
-    Some((i, tr, y))
+    Ok(Some((i, tr, y)))
 }

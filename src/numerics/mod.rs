@@ -6,11 +6,13 @@
 //!   known discontinuities ([`segmented()`]) and the settings ([`IntegratorSettings`]);
 //! - counter-based random streams ([`random`]), the scalar distributions drawn from them
 //!   ([`distribution`]) and space-filling samples ([`sampling`]);
-//! - frames and rotations ([`frames`]), one-dimensional tables ([`table`]);
+//! - frames and rotations ([`frames`]), sin and cos of one angle ([`sincos`]), one-dimensional
+//!   tables ([`table`]);
 //! - a dense front end to the clarabel QP solver ([`qp`]);
 //! - the algebraic Riccati equation and the linear-quadratic regulator ([`riccati`]).
 
 pub mod distribution;
+pub(crate) mod dop853;
 pub(crate) mod dopri5;
 pub(crate) mod events;
 pub mod frames;
@@ -22,8 +24,11 @@ pub(crate) mod rk4;
 pub mod sampling;
 pub(crate) mod segmented;
 pub(crate) mod settings;
+pub mod sincos;
 pub mod table;
 
+#[cfg(test)]
+mod tests_dop853;
 #[cfg(test)]
 mod tests_ode;
 

@@ -5,6 +5,9 @@
 //!   extrapolation, PI step-size control with β = 0.04, safety 0.9, step ratio limited to [0.2, 5],
 //!   Hairer's automatic starting step) with the standard 4th-order continuous extension
 //!   (Hairer/Shampine dense output, built from the 7 stages of the step) used to locate events.
+//! * [`Method::Dop853`]: adaptive Dormand–Prince 8(5,3) (Hairer's DOP853: 12 stages, FSAL, the
+//!   5th/3rd-order combined error estimate, DOP853's step control) with its 7th-order continuous
+//!   extension (three more stages, only in a step where an event crosses).
 //! * [`Method::Rk4`]: classic fixed-step Runge–Kutta 4 (for cross-checks), with cubic Hermite
 //!   interpolation between steps for event location.
 //!
@@ -35,8 +38,9 @@
 
 use nalgebra::SVector;
 
+use super::dop853::dop853;
 use super::dopri5::dopri5;
-use super::events::Event;
+use super::events::{find_event, Event, Interpolant};
 use super::rk4::rk4;
 use super::settings::{Method, Tolerances};
 use super::NumericsError as IntegrationError;
@@ -81,9 +85,18 @@ pub struct Outcome<const N: usize> {
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
+/// Every component finite: no component's exponent bits all ones (±∞ or NaN), tested as the
+/// largest exponent field on integers, which vectorises without a branch per component (the
+/// test runs on every stage's argument and derivative: a float comparison per component was
+/// ~5 % of a flight).
 #[inline(always)]
 pub(crate) fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    v.iter().all(|x| x.is_finite())
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let mut largest = 0u64;
+    for x in v.iter() {
+        largest = largest.max(x.to_bits() & EXPONENT);
+    }
+    largest != EXPONENT
 }
 
 /// Evaluate the rhs with finiteness checks on input and output.
@@ -125,6 +138,63 @@ pub(crate) fn scaled_rms<const N: usize>(
         sum += r * r;
     }
     (sum / N as f64).sqrt()
+}
+
+/// The next step of an adaptive stepper from `t` with the controller's `h`: (step, its end,
+/// whether it is the last). Within 1 % of `t_end` the step is stretched to land on it. Errors
+/// when `attempted` reaches `max_steps` or the step falls below `h_min` or the resolution of t.
+#[inline]
+pub(crate) fn next_step(
+    t: f64,
+    h: f64,
+    t_end: f64,
+    attempted: usize,
+    tol: &Tolerances,
+) -> Result<(f64, f64, bool), IntegrationError> {
+    if attempted >= tol.max_steps {
+        return Err(IntegrationError::TooManySteps {
+            t,
+            max: tol.max_steps,
+        });
+    }
+    let hh = h.min(tol.h_max);
+    if t + 1.01 * hh >= t_end {
+        return Ok((t_end - t, t_end, true));
+    }
+    if hh < tol.h_min || t + hh <= t {
+        return Err(IntegrationError::StepCollapse { t, h: hh });
+    }
+    Ok((hh, t + hh, false))
+}
+
+/// Where an integration stops: the time, the state and the terminal event (None: t_end).
+pub(crate) type Stop<const N: usize> = (f64, SVector<f64, N>, Option<usize>);
+
+/// Where an accepted step `[t, t_new]` ends the integration: at the earliest terminal event
+/// inside it (located on the continuous extension `make_interp` builds), or at `t_new` when it
+/// is the last step. The observer sees the stopping point, or `t_new` when the integration goes
+/// on (`None`). Shared by the adaptive steppers.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn end_of_step<const N: usize, I: Interpolant<N>>(
+    events: &[Event<'_, N>],
+    g_prev: &mut [f64],
+    (t, t_new): (f64, f64),
+    y_new: &SVector<f64, N>,
+    first_step: bool,
+    last: bool,
+    make_interp: impl FnOnce() -> Result<I, IntegrationError>,
+    observer: &mut dyn FnMut(f64, &SVector<f64, N>),
+) -> Result<Option<Stop<N>>, IntegrationError> {
+    if !events.is_empty() {
+        if let Some((idx, te, ye)) =
+            find_event(events, g_prev, t, t_new, y_new, first_step, make_interp)?
+        {
+            observer(te, &ye);
+            return Ok(Some((te, ye, Some(idx))));
+        }
+    }
+    observer(t_new, y_new);
+    Ok(last.then_some((t_new, *y_new, None)))
 }
 
 fn validate(method: Method, tol: &Tolerances, t0: f64, t_end: f64) -> Result<(), IntegrationError> {
@@ -209,6 +279,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     observer(t0, &y0);
     match method {
         Method::DormandPrince => dopri5(sys, tol, t0, y0, t_end, events, &mut g_prev, observer),
+        Method::Dop853 => dop853(sys, tol, t0, y0, t_end, events, &mut g_prev, observer),
         Method::Rk4 { step } => rk4(sys, step, tol, t0, y0, t_end, events, &mut g_prev, observer),
     }
 }

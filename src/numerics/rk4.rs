@@ -79,14 +79,16 @@ pub(crate) fn rk4<const N: usize, S: OdeSystem<N>>(
         let f_new = eval_rhs(sys, t_new, &y_new, &mut evals)?;
 
         if !events.is_empty() {
-            let hit = find_event(events, g_prev, t, t_new, &y_new, i == 0, || Hermite {
-                t,
-                h: hh,
-                y0: y,
-                y1: y_new,
-                f0: k1,
-                f1: f_new,
-            });
+            let hit = find_event(events, g_prev, t, t_new, &y_new, i == 0, || {
+                Ok(Hermite {
+                    t,
+                    h: hh,
+                    y0: y,
+                    y1: y_new,
+                    f0: k1,
+                    f1: f_new,
+                })
+            })?;
             if let Some((idx, te, ye)) = hit {
                 observer(te, &ye);
                 return Ok(Outcome {

@@ -6,12 +6,15 @@
 pub enum Method {
     /// Adaptive Dormand–Prince 5(4) controlled by [`Tolerances`].
     DormandPrince,
+    /// Adaptive Dormand–Prince 8(5,3) (Hairer's DOP853) controlled by [`Tolerances`].
+    Dop853,
     /// Fixed-step classic RK4. The last step is shortened to land exactly on `t_end`
     /// (a remainder below 1e-9 steps is absorbed into the previous step).
     Rk4 { step: f64 },
 }
 
-/// Error-control settings (used by [`Method::DormandPrince`]; always validated).
+/// Error-control settings (used by [`Method::DormandPrince`] and [`Method::Dop853`]; always
+/// validated).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances {
     /// Relative tolerance, must be ≥ 10·ε (≈ 2.2e-15) and finite.
@@ -58,4 +61,27 @@ impl Tolerances {
 pub struct IntegratorSettings {
     pub method: Method,
     pub tolerances: Tolerances,
+    /// The tolerances of the short contact phases (detent, guidance, tip-off): the state they
+    /// leave at end of guidance is carried to impact with the whole range as its lever, so a
+    /// problem may fly them tighter than the free flight for a few more steps.
+    pub contact: Tolerances,
+}
+
+impl IntegratorSettings {
+    /// One method and one set of tolerances for every phase.
+    pub fn uniform(method: Method, tolerances: Tolerances) -> IntegratorSettings {
+        IntegratorSettings {
+            method,
+            tolerances,
+            contact: tolerances,
+        }
+    }
+
+    /// The settings of the contact phases: the same method at [`IntegratorSettings::contact`].
+    pub fn for_contact(&self) -> IntegratorSettings {
+        IntegratorSettings {
+            tolerances: self.contact,
+            ..*self
+        }
+    }
 }

@@ -65,8 +65,13 @@ pub fn warnings(s: &Scenario) -> Vec<String> {
             ));
         }
     }
-    let tol = &s.integrator.tolerances;
-    for (key, v) in [("integrator.rtol", tol.rtol), ("integrator.atol", tol.atol)] {
+    let (tol, contact) = (&s.integrator.tolerances, &s.integrator.contact);
+    for (key, v) in [
+        ("integrator.rtol", tol.rtol),
+        ("integrator.atol", tol.atol),
+        ("integrator.contact_rtol", contact.rtol),
+        ("integrator.contact_atol", contact.atol),
+    ] {
         if v > LOOSE_TOLERANCE {
             w.push(format!(
                 "{key}: {} is looser than {LOOSE_TOLERANCE:e}; the deviations may move with the tolerance (compare with a tighter run)",

@@ -153,7 +153,8 @@ impl ContactRun<'_> {
         y0: ChainState,
         observer: &mut dyn FnMut(Phase, f64, &ChainState),
     ) -> Result<ContactEnd, SimError> {
-        let settings = self.settings;
+        let contact = self.settings.for_contact();
+        let settings = &contact;
         let knots = self.rocket.thrust.breakpoints();
         // The rocket moves when the detent has released and the thrust exceeds its weight along
         // the rail: until then it rests on the aft stop (no backward travel).

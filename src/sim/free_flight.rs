@@ -23,8 +23,8 @@ use crate::model::environment::Environment;
 use crate::model::flight_model::FlightModel;
 use crate::model::rocket::{MassState, Rocket};
 use crate::model::wrench::Wrench;
-use crate::numerics::frames::rot_x;
 use crate::numerics::ode::{OdeSystem, RhsError};
+use crate::numerics::sincos::sin_cos;
 
 pub const N_FLIGHT: usize = 14;
 pub type FlightState = SVector<f64, N_FLIGHT>;
@@ -102,9 +102,12 @@ pub struct FlightView {
     pub omega_body: Vector3<f64>,
 }
 
+/// R_x(φ), the body rolled in N, with sin and cos from [`sin_cos`] (the library's `sin_cos`
+/// was ~10 % of a flight: reports/performance.md).
 #[inline]
 fn roll(phi: f64) -> Matrix3<f64> {
-    rot_x(phi).into_inner()
+    let (s, c) = sin_cos(phi);
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
 /// State at end of guidance: N coincides with the body axes (φ = 0).
@@ -127,12 +130,27 @@ pub fn pack(
     y
 }
 
+/// The rotation N → E of the state's quaternion. The integrator does not keep |q| = 1
+/// exactly; the rotation of q/|q| is the projection, here from q itself: R = M(q)/|q|², M the
+/// quaternion's rotation-matrix polynomial (no square root, one division).
 #[inline]
 fn n_rotation(y: &FlightState) -> Matrix3<f64> {
-    // The integrator does not keep |q| = 1 exactly; normalising here is the projection.
-    UnitQuaternion::from_quaternion(Quaternion::new(y[6], y[7], y[8], y[9]))
-        .to_rotation_matrix()
-        .into_inner()
+    let (w, x, yy, z) = (y[6], y[7], y[8], y[9]);
+    let s = 1.0 / (w * w + x * x + yy * yy + z * z);
+    let (ww, xx, y2, zz) = (w * w, x * x, yy * yy, z * z);
+    let (xy, xz, yz) = (x * yy, x * z, yy * z);
+    let (wx, wy, wz) = (w * x, w * yy, w * z);
+    Matrix3::new(
+        (ww + xx - y2 - zz) * s,
+        2.0 * (xy - wz) * s,
+        2.0 * (xz + wy) * s,
+        2.0 * (xy + wz) * s,
+        (ww - xx + y2 - zz) * s,
+        2.0 * (yz - wx) * s,
+        2.0 * (xz - wy) * s,
+        2.0 * (yz + wx) * s,
+        (ww - xx - y2 + zz) * s,
+    )
 }
 
 #[inline]
@@ -247,9 +265,11 @@ impl FreeFlight<'_> {
             thrust.force.z + aero.force.z,
         );
         let normal = rb.column(1).into_owned();
-        let mut accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        // The same operations as the 6-DOF equations' (a 1/m and a 1/J_yy multiplied), so
+        // that the two agree to the last bit on the plane.
+        let mut accel = rb * (force_body * (1.0 / ms.mass)) + self.env.gravity_at(&r);
         accel -= normal * normal.dot(&accel);
-        let q_dot = (thrust.moment.y + aero.moment.y + jet.y) / ms.inertia[(1, 1)];
+        let q_dot = (thrust.moment.y + aero.moment.y + jet.y) * (1.0 / ms.inertia[(1, 1)]);
         let q = Quaternion::new(y[6], y[7], y[8], y[9]);
         let qd = q * Quaternion::new(0.0, 0.0, q_rate, 0.0) * 0.5;
         let mut d = FlightState::zeros();
@@ -319,7 +339,7 @@ impl FreeFlight<'_> {
         } = self.loads(t, &r, &v, &rb, &omega_b, gimbal);
         let force_body = thrust.force + aero.force;
         let moment_b = thrust.moment + aero.moment + jet;
-        let mut accel = rb * force_body / ms.mass + self.env.gravity_at(&r);
+        let mut accel = rb * (force_body * (1.0 / ms.mass)) + self.env.gravity_at(&r);
         // A rotating earth: Coriolis and centrifugal accelerations of the frame E.
         if let Some(a) = self.env.frame_acceleration(&r, &v) {
             accel += a;
@@ -337,7 +357,8 @@ impl FreeFlight<'_> {
                 jb[(2, 2)] * omega_n.z,
             );
             let rhs = moment_n - frame_rate.cross(&h);
-            Vector3::new(rhs.x / jb[(0, 0)], rhs.y / jb[(1, 1)], rhs.z / jb[(2, 2)])
+            let inv_t = 1.0 / jb[(1, 1)];
+            Vector3::new(rhs.x / jb[(0, 0)], rhs.y * inv_t, rhs.z * inv_t)
         } else {
             // An unbalanced rocket (products of inertia): Euler's equations in the body frame,
             // J_b ω̇_b = M_b − ω_b × (J_b ω_b) (J_b constant in the body frame, as the N-frame
@@ -390,5 +411,38 @@ impl OdeSystem<N_FLIGHT> for FreeFlight<'_> {
     #[inline]
     fn rhs(&self, t: f64, y: &FlightState) -> Result<FlightState, RhsError> {
         Ok(self.derivative(t, y))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rotation from the unnormalised quaternion is nalgebra's rotation of the normalised
+    /// one.
+    #[test]
+    fn n_rotation_is_the_normalised_quaternions_rotation() {
+        let mut y = FlightState::zeros();
+        for (i, q) in [
+            [0.9, 0.1, -0.3, 0.2],
+            [1.0001, 0.0, 0.0, 0.0],
+            [-0.2, 0.7, 0.5, -0.4],
+        ]
+        .iter()
+        .enumerate()
+        {
+            y[6] = q[0];
+            y[7] = q[1];
+            y[8] = q[2];
+            y[9] = q[3];
+            let expect = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
+                .to_rotation_matrix()
+                .into_inner();
+            let got = n_rotation(&y);
+            assert!(
+                (got - expect).norm() < 4e-16,
+                "case {i}: {got} against {expect}"
+            );
+        }
     }
 }

@@ -33,14 +33,14 @@ impl Simulator {
     /// integrator settings) and tabulate the exhaust impingement.
     pub fn new(scenario: Scenario) -> Result<Simulator, SimError> {
         let mut reference = scenario.nominal().rigid();
-        reference.integrator = IntegratorSettings {
-            method: Method::DormandPrince,
-            tolerances: Tolerances {
+        reference.integrator = IntegratorSettings::uniform(
+            Method::DormandPrince,
+            Tolerances {
                 rtol: 1e-12,
                 atol: 1e-12,
                 ..Tolerances::default()
             },
-        };
+        );
         let mut probe = Simulator {
             scenario: reference,
             rail: ResolvedRail::with_lead(&scenario.rail, 0.0),

@@ -130,8 +130,9 @@ impl AeroModel for Tabulated {
         let c = self.coefficients(mach);
         let qs = 0.5 * air.density_kgm3 * v * v * self.reference_area_m2;
         let d = self.reference_length_m;
+        let inv_v = 1.0 / v;
         // α* = tan⁻¹(w/u), β = sin⁻¹(v/V) (Cochran 1980 App. A).
-        let sin_beta = (v_air.y / v).clamp(-1.0, 1.0);
+        let sin_beta = (v_air.y * inv_v).clamp(-1.0, 1.0);
         // sin α* = w / √(u² + w²) for α* = tan⁻¹(w/u).
         let uw = (v_air.x * v_air.x + v_air.z * v_air.z).sqrt();
         let sin_alpha = if uw > 0.0 { v_air.z / uw } else { 0.0 };
@@ -140,7 +141,7 @@ impl AeroModel for Tabulated {
         let fz = -qs * c.normal_slope * sin_alpha;
         // Normal force acts at the centre of pressure ℓ_cp aft of C: moment (0, ℓ_cp F_z, −ℓ_cp F_y).
         let lcp = c.cp_from_nose - geometry.cg_from_nose_m;
-        let k = qs * d * d / (2.0 * v);
+        let k = qs * d * d * (0.5 * inv_v);
         let mut moment = Vector3::new(
             k * c.roll_damping * omega.x,
             lcp * fz + k * c.pitch_damping * omega.y,

@@ -13,6 +13,8 @@ pub enum MethodKind {
     /// Adaptive Dormand–Prince 5(4).
     #[default]
     Dopri5,
+    /// Adaptive Dormand–Prince 8(5,3) (Hairer's DOP853).
+    Dop853,
     /// Fixed-step RK4 (`rk4_step_s`).
     Rk4,
 }
@@ -26,6 +28,11 @@ pub struct RawIntegrator {
     pub rtol: f64,
     #[serde(default = "atol")]
     pub atol: f64,
+    /// The contact phases' tolerances (default: the free flight's, at most 1e-8).
+    #[serde(default)]
+    pub contact_rtol: Option<f64>,
+    #[serde(default)]
+    pub contact_atol: Option<f64>,
     #[serde(default)]
     pub rk4_step_s: Option<f64>,
     #[serde(default)]
@@ -40,6 +47,8 @@ impl Default for RawIntegrator {
             method: MethodKind::Dopri5,
             rtol: rtol(),
             atol: atol(),
+            contact_rtol: None,
+            contact_atol: None,
             rk4_step_s: None,
             h_max_s: None,
             max_steps: max_steps(),
@@ -57,18 +66,25 @@ fn max_steps() -> u64 {
     1_000_000
 }
 
+/// The contact phases' default tolerance ceiling. The state at end of guidance is carried to
+/// impact with the range as its lever: on `problems/cochran1980_montecarlo.toml` (48 drawn
+/// samples, both launchers, free flight at rtol = atol = 1e-11) the contact phases at 1e-6 /
+/// 3e-6 move the impact point by up to ~0.1 m, at 1e-7 by 0.0094 m, at 1e-8 by 0.0017 m, at
+/// 1e-9 by 0.0002 m, for 20, 27 and 35 contact steps against the free flight's several hundred
+/// (reports/performance.md).
+const CONTACT_TOLERANCE_MAX: f64 = 1e-8;
+
+/// The validity range of a relative tolerance.
+const RTOL_RANGE: Range = Range {
+    lo: 1e-14,
+    hi: 1e-2,
+    open_lo: false,
+    open_hi: false,
+};
+
 pub(crate) fn build(ig: RawIntegrator) -> R<IntegratorSettings> {
     let tolerances = Tolerances {
-        rtol: check(
-            "integrator.rtol",
-            ig.rtol,
-            Range {
-                lo: 1e-14,
-                hi: 1e-2,
-                open_lo: false,
-                open_hi: false,
-            },
-        )?,
+        rtol: check("integrator.rtol", ig.rtol, RTOL_RANGE)?,
         atol: check(
             "integrator.atol",
             ig.atol,
@@ -104,12 +120,16 @@ pub(crate) fn build(ig: RawIntegrator) -> R<IntegratorSettings> {
         )
     };
     let method = match ig.method {
-        MethodKind::Dopri5 => {
-            // Ignored by dopri5, but it must still be a sensible number.
+        MethodKind::Dopri5 | MethodKind::Dop853 => {
+            // Ignored by the adaptive methods, but it must still be a sensible number.
             if let Some(h) = ig.rk4_step_s {
                 rk4_step(h)?;
             }
-            Method::DormandPrince
+            if ig.method == MethodKind::Dop853 {
+                Method::Dop853
+            } else {
+                Method::DormandPrince
+            }
         }
         MethodKind::Rk4 => {
             let h = ig.rk4_step_s.ok_or_else(|| {
@@ -121,5 +141,20 @@ pub(crate) fn build(ig: RawIntegrator) -> R<IntegratorSettings> {
             Method::Rk4 { step: rk4_step(h)? }
         }
     };
-    Ok(IntegratorSettings { method, tolerances })
+    let contact = Tolerances {
+        rtol: match ig.contact_rtol {
+            Some(r) => check("integrator.contact_rtol", r, RTOL_RANGE)?,
+            None => tolerances.rtol.min(CONTACT_TOLERANCE_MAX),
+        },
+        atol: match ig.contact_atol {
+            Some(a) => check("integrator.contact_atol", a, closed(1e-20, 1.0))?,
+            None => tolerances.atol.min(CONTACT_TOLERANCE_MAX),
+        },
+        ..tolerances
+    };
+    Ok(IntegratorSettings {
+        method,
+        tolerances,
+        contact,
+    })
 }

@@ -438,7 +438,7 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             "rocket.thrust",
             "missing: give [rocket.thrust] (one motor) or [[rocket.stages]]",
         )),
-        (Some(th), true) => one_motor(th, base_dir).map(|(c, p, k)| Motor::One(c, p, k)),
+        (Some(th), true) => one_motor(th, base_dir).map(|one| Motor::One(Box::new(one))),
         (None, false) => {
             let mut stage_errs = Errors::default();
             let built: Vec<Option<Stage>> = r
@@ -475,24 +475,26 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
     ) = errs.finish(all)?;
     let staged = matches!(motor, Motor::Staged(_));
     let (thrust, pressure_thrust, staging) = match motor {
-        Motor::One(curve, pressure, None) => (curve, pressure, None),
-        // A one-motor rocket with an altitude factor flies as one stage that never drops.
-        Motor::One(curve, pressure, Some(factor)) => {
-            let stages = Staging {
-                stages: vec![Stage {
-                    name: "motor".into(),
-                    ignition_s: 0.0,
-                    drop_s: None,
-                    propellant_kg: m0 - mb,
-                    inert_kg: 0.0,
-                    thrust: curve.clone(),
-                    pressure,
-                    altitude_factor: Some(factor),
-                    aero: None,
-                }],
-            };
-            (curve, None, Some(stages))
-        }
+        Motor::One(one) => match *one {
+            (curve, pressure, None) => (curve, pressure, None),
+            // A one-motor rocket with an altitude factor flies as one stage that never drops.
+            (curve, pressure, Some(factor)) => {
+                let stages = Staging {
+                    stages: vec![Stage {
+                        name: "motor".into(),
+                        ignition_s: 0.0,
+                        drop_s: None,
+                        propellant_kg: m0 - mb,
+                        inert_kg: 0.0,
+                        thrust: curve.clone(),
+                        pressure,
+                        altitude_factor: Some(factor),
+                        aero: None,
+                    }],
+                };
+                (curve, None, Some(stages))
+            }
+        },
         Motor::Staged(stages) => {
             let staging = Staging { stages };
             // The stages' losses must bring the ignition mass to the burnout mass.
@@ -606,9 +608,9 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
     })
 }
 
-/// The motor: one, or stages.
+/// The motor: one (boxed: its tables outweigh the stages' vector), or stages.
 enum Motor {
-    One(ThrustCurve, Option<PressureThrust>, Option<Table1>),
+    One(Box<(ThrustCurve, Option<PressureThrust>, Option<Table1>)>),
     Staged(Vec<Stage>),
 }
 
