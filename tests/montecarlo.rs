@@ -249,29 +249,37 @@ fn zero_dispersion_flies_the_nominal_rocket() {
     }
 }
 
-/// The bundled tolerance: nominal and drawn rockets land within 0.1 m of rtol = atol = 1e-10
-/// flights (the pattern's σ is hundreds of metres).
+/// The bundled tolerance: nominal and drawn rockets land within 0.1 m of rtol = atol = 1e-11
+/// flights (DOP853, the free flight and the contact phases; the pattern's σ is hundreds of
+/// metres). 24 samples from both launchers: with the contact phases at the free flight's
+/// 1e-6 / 3e-6, as before they had their own tolerances, the worst of 48 moved by 0.125 m.
 #[test]
 fn the_bundled_tolerance_converges_to_a_tenth_of_a_metre() {
     let d = doc();
     let mut tight = d.clone();
-    tight.set("integrator.rtol", 1e-10).unwrap();
-    tight.set("integrator.atol", 1e-10).unwrap();
+    tight
+        .set_value("integrator.method", toml::Value::String("dop853".into()))
+        .unwrap();
+    tight.set("integrator.rtol", 1e-11).unwrap();
+    tight.set("integrator.atol", 1e-11).unwrap();
     let (a, b) = (
         MonteCarlo::new(&d).unwrap(),
         MonteCarlo::new(&tight).unwrap(),
     );
     let miss = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
     assert!(miss(a.nominal().compliant_m, b.nominal().compliant_m) < 0.1);
-    let ra = a.run(0..4, &never(), &|| {});
-    let rb = b.run(0..4, &never(), &|| {});
+    let n = 24;
+    let ra = a.run(0..n, &never(), &|| {});
+    let rb = b.run(0..n, &never(), &|| {});
     let (ca, ga) = end_points(&ra);
     let (cb, gb) = end_points(&rb);
-    for i in 0..4 {
+    let mut worst: f64 = 0.0;
+    for i in 0..n {
         let (m1, m2) = (miss(ca[i], cb[i]), miss(ga[i], gb[i]));
-        eprintln!("sample {i}: compliant {m1:.4} m, rigid {m2:.4} m");
+        worst = worst.max(m1).max(m2);
         assert!(m1 < 0.1 && m2 < 0.1, "sample {i}: {m1} m, {m2} m");
     }
+    eprintln!("largest impact difference of {n} samples, both launchers: {worst:.4} m");
 }
 
 /// A circular normal of σ = 10 m (about an arbitrary aim): CEP = 1.1774 σ and the probable

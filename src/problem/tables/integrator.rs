@@ -28,7 +28,7 @@ pub struct RawIntegrator {
     pub rtol: f64,
     #[serde(default = "atol")]
     pub atol: f64,
-    /// The contact phases' tolerances (default: the free flight's, at most 1e-8).
+    /// The contact phases' tolerances (default: the free flight's, at most 1e-7).
     #[serde(default)]
     pub contact_rtol: Option<f64>,
     #[serde(default)]
@@ -69,10 +69,12 @@ fn max_steps() -> u64 {
 /// The contact phases' default tolerance ceiling. The state at end of guidance is carried to
 /// impact with the range as its lever: on `problems/cochran1980_montecarlo.toml` (48 drawn
 /// samples, both launchers, free flight at rtol = atol = 1e-11) the contact phases at 1e-6 /
-/// 3e-6 move the impact point by up to ~0.1 m, at 1e-7 by 0.0094 m, at 1e-8 by 0.0017 m, at
-/// 1e-9 by 0.0002 m, for 20, 27 and 35 contact steps against the free flight's several hundred
-/// (reports/performance.md).
-const CONTACT_TOLERANCE_MAX: f64 = 1e-8;
+/// 3e-6 move the impact point by up to ~0.1 m, at 1e-7 by 0.0094 m, at 1e-8 by 0.0017 m, for
+/// 20, ~24 and 27 contact steps against the free flight's ~800; with the free flight at its
+/// 1e-6 / 3e-6, samples 0–199 move by at most 0.0512 m at 1e-7 and 0.0509 m at 1e-8
+/// (reports/performance.md). Each contact step costs several free-flight steps (the launcher's
+/// mass matrix): 1e-8 made the whole Monte Carlo ~7 % slower than 1e-6 for no gain at impact.
+const CONTACT_TOLERANCE_MAX: f64 = 1e-7;
 
 /// The validity range of a relative tolerance.
 const RTOL_RANGE: Range = Range {
