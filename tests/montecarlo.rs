@@ -685,3 +685,32 @@ fn bad_montecarlo_objectives_name_the_field() {
         assert!(err.contains(field), "{sets:?}: {err}");
     }
 }
+
+/// Progress when stderr is not a terminal (a pipe here, a log under a scheduler): plain lines
+/// "montecarlo: done/total samples, elapsed s[, about … s left]", the first when a sample is
+/// done.
+#[test]
+fn progress_is_plain_lines_when_stderr_is_not_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = launchopt()
+        .args(["montecarlo", MC, "--n", "20", "--bootstrap", "10", "--out"])
+        .arg(dir.path().join("mc"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("montecarlo: "))
+        .unwrap_or_else(|| panic!("no progress line: {stderr}"));
+    let (count, rest) = line["montecarlo: ".len()..]
+        .split_once(" samples, ")
+        .unwrap_or_else(|| panic!("{line}"));
+    let (done, total) = count.split_once('/').unwrap();
+    assert!(done.parse::<u64>().unwrap() >= 1, "{line}");
+    assert_eq!(total, "20", "{line}");
+    assert!(
+        rest.split_once(" s").unwrap().0.parse::<f64>().is_ok(),
+        "{line}"
+    );
+}

@@ -515,11 +515,22 @@ fn ctrl_c_during_the_global_sample_returns_within_a_second() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
+    // Ready: the first plain progress line (stderr is a pipe) comes with the first design.
+    let progress = crate::common::Stderr::of(&mut child);
+    progress.wait_for("solve: ");
     let (status, took) = crate::common::signal_and_wait(&mut child, libc::SIGINT);
     let out = child.wait_with_output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    // The reader thread ends with the pipe; give it the moment to take the last lines.
+    let stderr = {
+        let t0 = std::time::Instant::now();
+        let mut text = progress.text();
+        while !text.contains("interrupted") && t0.elapsed() < Duration::from_secs(5) {
+            std::thread::sleep(Duration::from_millis(20));
+            text = progress.text();
+        }
+        text
+    };
     assert_eq!(status.code(), Some(130), "{stdout}\n{stderr}");
     assert!(took < Duration::from_secs(1), "exit {took:?} after Ctrl-C");
     assert!(stderr.contains("interrupted"), "{stderr}");

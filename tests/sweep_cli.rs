@@ -474,7 +474,9 @@ fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(2500));
+    // Ready: the first plain progress line (stderr is a pipe) comes when a point is done.
+    let stderr = crate::common::Stderr::of(&mut child);
+    stderr.wait_for("sweep: ");
     let (status, took) = crate::common::signal_and_wait(&mut child, libc::SIGTERM);
     assert!(took < Duration::from_secs(1), "{took:?}");
     assert_eq!(status.code(), Some(130));

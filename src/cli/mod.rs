@@ -6,6 +6,7 @@
 
 mod linearize;
 mod montecarlo;
+mod progress;
 mod simulate;
 mod solve;
 mod sweep;

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use super::progress::Progress;
 
 use super::{load, run_warnings, stop_flag, Failure};
 use crate::analysis::montecarlo::shard::{block, merge, ShardFile};
@@ -42,15 +42,13 @@ fn parse_shard(s: &str) -> Result<(usize, usize), Failure> {
     Ok((k, n))
 }
 
-fn progress_bar(n: usize) -> ProgressBar {
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})  {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
+fn progress_bar(n: usize) -> Progress {
+    Progress::new(
+        "montecarlo",
+        "samples",
+        Some(n as u64),
+        "{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})  {msg}",
+    )
 }
 
 fn interval_text(i: &Option<Interval>) -> String {
@@ -249,10 +247,10 @@ fn fly_samples(
     a: &Args<'_>,
     n: usize,
     stop: &std::sync::atomic::AtomicBool,
-    bar: &ProgressBar,
+    bar: &Progress,
     bootstrap: &Bootstrap,
 ) -> Result<Vec<SampleRecord>, Failure> {
-    let tick = || bar.inc(1);
+    let tick = || bar.inc();
     let mut records: Vec<SampleRecord> = Vec::new();
     match a.target_ci {
         None => records = mc.run(0..n, stop, &tick),
@@ -286,7 +284,11 @@ fn fly_samples(
                 }
                 if let Some(i) = cep_ratio(&records, &mc.nominal(), bootstrap) {
                     let hw = i.relative_half_width();
-                    bar.set_message(format!("CEP ratio {:.3} ± {:.1} %", i.value, 100.0 * hw));
+                    bar.bar().set_message(format!(
+                        "CEP ratio {:.3} ± {:.1} %",
+                        i.value,
+                        100.0 * hw
+                    ));
                     if hw < rel {
                         break;
                     }
@@ -362,7 +364,7 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
         }
         let range = block(n, k, shards);
         let bar = progress_bar(range.len());
-        let records = mc.run(range, &stop, &|| bar.inc(1));
+        let records = mc.run(range, &stop, &|| bar.inc());
         bar.finish_and_clear();
         let shard = ShardFile::new(identity, k, shards, records);
         let mut warnings = shard.identity.warnings.clone();

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use super::progress::Progress;
 
 use super::{parse_sets, warnings_of, Failure};
 use crate::analysis::direction::Robust;
@@ -18,22 +18,21 @@ use crate::study::Study;
 /// A constraint value g above this (relative to its limit) is violated.
 const INFEASIBLE: f64 = 1e-6;
 
-struct Progress {
-    bar: ProgressBar,
+struct SolveProgress {
+    progress: Progress,
 }
 
-impl SolveObserver for Progress {
+impl SolveObserver for SolveProgress {
     fn evaluated(&self, count: usize, best: f64) {
-        self.bar.set_position(count as u64);
-        self.bar.set_message(format!("best ratio {best:.4}"));
+        self.progress
+            .at(count as u64, Some(format!("best ratio {best:.4}")));
     }
     fn stage(&self, name: &str) {
-        self.bar.set_prefix(name.to_string());
+        self.progress.bar().set_prefix(name.to_string());
     }
     fn batch_progress(&self, done: usize, batch: usize) {
-        self.bar
-            .set_message(format!("{done}/{batch} designs of this batch"));
-        self.bar.tick();
+        self.progress
+            .note(format!("{done}/{batch} designs of this batch"));
     }
 }
 
@@ -57,16 +56,16 @@ pub fn run(
 
     // Ctrl-C stops the search cleanly; the best design so far is reported and written.
     let stop = super::stop_flag();
-    let bar = ProgressBar::new_spinner();
-    bar.set_style(
-        ProgressStyle::with_template(
+    let progress = SolveProgress {
+        progress: Progress::new(
+            "solve",
+            "evaluations",
+            None,
             "{prefix:>28} {spinner} {pos} evaluations  {msg}  {elapsed_precise}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-    );
-    let progress = Progress { bar };
+        ),
+    };
     let report = solve(&objective, &progress, &stop, true)?;
-    progress.bar.finish_and_clear();
+    progress.progress.finish_and_clear();
     let result = &report.result;
 
     let au = study.problem.report.angle_unit;

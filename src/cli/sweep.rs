@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use super::progress::Progress;
 
 use super::{load, warnings_of, write_outputs, Failure};
 use crate::analysis::direction::Robust;
@@ -79,12 +79,13 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
             )));
         }
     }
-    let bar = ProgressBar::new(values.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} points  {elapsed_precise} (eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    let bar = Progress::new(
+        "sweep",
+        "points",
+        Some(values.len() as u64),
+        "{bar:40} {pos}/{len} points  {elapsed_precise} (eta {eta})",
     );
-    let tick = || bar.inc(1);
+    let tick = || bar.inc();
     let settings = SweepSettings {
         measure,
         robust,

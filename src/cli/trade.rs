@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use super::progress::Progress;
 
 use super::{load, stop_flag, warnings_of, Failure};
 use crate::analysis::direction::Robust;
@@ -83,12 +83,13 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     let obj = objective(&study, &x, &y, &settings).map_err(|e| axis_field(e, &x, &y))?;
     let au = study.problem.report.angle_unit;
     let n = x.values.len() * y.values.len();
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} designs  {elapsed_precise} (eta {eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    let bar = Progress::new(
+        "trade",
+        "designs",
+        Some(n as u64),
+        "{bar:40} {pos}/{len} designs  {elapsed_precise} (eta {eta})",
     );
-    let t = trade(&obj, x, y, &stop, &|| bar.inc(1));
+    let t = trade(&obj, x, y, &stop, &|| bar.inc());
     bar.finish_and_clear();
     let cautions = cautions(&t);
     // A grid with no design flown is a failure, and writes nothing.

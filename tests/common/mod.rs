@@ -73,6 +73,48 @@ pub fn vacuum() -> Environment {
     }
 }
 
+/// A child's stderr read on a thread: [`Stderr::wait_for`] blocks until a line starts with a
+/// prefix (the command's first plain progress line: the ready signal of the signal tests, never
+/// a fixed sleep); [`Stderr::text`] is everything read so far.
+pub struct Stderr {
+    text: std::sync::Arc<std::sync::Mutex<String>>,
+    lines: std::sync::mpsc::Receiver<String>,
+}
+
+impl Stderr {
+    pub fn of(child: &mut std::process::Child) -> Stderr {
+        use std::io::BufRead;
+        let pipe = child.stderr.take().expect("stderr piped");
+        let text = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let keep = text.clone();
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(pipe).lines().map_while(Result::ok) {
+                keep.lock().unwrap().push_str(&format!("{line}\n"));
+                let _ = tx.send(line);
+            }
+        });
+        Stderr { text, lines: rx }
+    }
+
+    /// Wait (at most 120 s, a loaded machine) for a line starting with `prefix`.
+    pub fn wait_for(&self, prefix: &str) {
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+        loop {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok(line) if line.starts_with(prefix) => return,
+                Ok(_) => {}
+                Err(_) => panic!("no line starting with {prefix:?}: {}", self.text()),
+            }
+        }
+    }
+
+    pub fn text(&self) -> String {
+        self.text.lock().unwrap().clone()
+    }
+}
+
 /// Send `signal` to a running child and wait for it to exit (at most 10 s): its exit status
 /// and how long it took after the signal.
 #[cfg(unix)]
