@@ -416,6 +416,7 @@ fn the_build_sheet_builds_the_optimum() {
     let report =
         launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), true).unwrap();
     let sheet = report.build_sheet.clone().unwrap();
+    assert!(report.beats_rigid() && report.no_gain_text().is_none());
     // The stiffness band is the frequency's tolerance band through K ∝ f².
     let fb = report.result.best.x[0];
     let band = report.variables[0].tolerance_band.unwrap();
@@ -536,4 +537,37 @@ fn ctrl_c_during_the_global_sample_returns_within_a_second() {
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert!(stdout.contains("best"), "{stdout}");
     assert!(dir.path().join("out").join("solve.json").exists());
+}
+
+/// No design beats the rigid launcher (the 1977 6-in. salvo's firing interval: every interval
+/// of the range is worse than rigid): said in words on the terminal and in solve.md, and
+/// `"beats_rigid": false` in solve.json (issue 22, item 3).
+#[test]
+fn no_design_beating_rigid_is_said_in_words_and_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = Command::cargo_bin("launchopt")
+        .unwrap()
+        .args([
+            "solve",
+            "problems/mrl1977_6in_interval.toml",
+            "--set",
+            "design.samples=4",
+            "--set",
+            "design.local_evaluations=4",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    let said = "No design in the searched range beats the rigid launcher";
+    assert!(stdout.contains(said), "{stdout}");
+    let md = std::fs::read_to_string(out_dir.join("solve.md")).unwrap();
+    assert!(md.contains(said), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("solve.json")).unwrap()).unwrap();
+    assert_eq!(json["beats_rigid"], serde_json::Value::Bool(false));
+    assert!(json["result"]["best"]["ratio"].as_f64().unwrap() >= 1.0);
 }

@@ -218,6 +218,9 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
         with_unit(r.best.details.rigid_measure, unit(spec.objective), au),
         r.best.value
     );
+    if let Some(text) = report.no_gain_text() {
+        println!("    {text}");
+    }
     if let Some(m) = &report.montecarlo {
         let i = match spec.objective {
             Dispersion::MonteCarlo(s) => m.ratio_interval(s),

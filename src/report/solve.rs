@@ -42,6 +42,8 @@ struct SolveJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     proxy: Option<&'a crate::study::solve::ProxyComparison>,
     basis: &'a str,
+    /// Whether the best design beats the rigid launcher (its ratio below 1).
+    beats_rigid: bool,
     /// The rigid reference the ratio is taken to.
     reference: &'a Reference,
     /// Per variable: bound, tolerance band, favourable band.
@@ -67,6 +69,7 @@ pub fn to_json(
         out_of_sample: report.out_of_sample.as_ref(),
         proxy: report.proxy.as_ref(),
         basis: obj.spec().basis.name(),
+        beats_rigid: report.beats_rigid(),
         reference: obj.reference(),
         variables: &report.variables,
         build_sheet: report.build_sheet.as_ref(),
@@ -166,6 +169,9 @@ pub fn write_all(
         sig(k * r.best.details.rigid_measure, 5),
         r.best.value
     );
+    if let Some(text) = report.no_gain_text() {
+        let _ = writeln!(md, "**{text}**\n");
+    }
     if let Some(d) = &r.best.details.deviation {
         let a = au.per_rad();
         let l = au.label();

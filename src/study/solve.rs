@@ -257,6 +257,28 @@ pub fn solve(
     })
 }
 
+impl SolveReport {
+    /// Whether the best design found beats the rigid launcher (ratio below 1).
+    pub fn beats_rigid(&self) -> bool {
+        self.result.best.value < 1.0
+    }
+
+    /// When no design beats the rigid launcher, the sentence that says so.
+    pub fn no_gain_text(&self) -> Option<String> {
+        (!self.beats_rigid()).then(|| {
+            format!(
+                "No design in the searched range beats the rigid launcher: the best ratio is {:.4} (above 1 is worse than rigid). For this objective a rigid launcher is the better choice{}.",
+                self.result.best.value,
+                if self.result.interrupted {
+                    " so far (the search was interrupted)"
+                } else {
+                    ""
+                }
+            )
+        })
+    }
+}
+
 /// The one-rocket proxy (the direction-robust angular deviation of one misaligned rocket) at
 /// the Monte Carlo optimum, and — for one design variable — the proxy's own optimum over the
 /// same range: the two answers a designer would otherwise be given.
