@@ -564,6 +564,13 @@ fn no_design_beating_rigid_is_said_in_words_and_in_json() {
     assert!(out.status.success(), "{stdout}");
     let said = "No design in the searched range beats the rigid launcher";
     assert!(stdout.contains(said), "{stdout}");
+    // The vehicle launcher's build sheet: its pod frequencies in Hz (issue 22, item 5).
+    let pod: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("pod frequency"))
+        .collect();
+    assert!(!pod.is_empty(), "{stdout}");
+    assert!(pod.iter().all(|l| l.trim_end().ends_with("Hz")), "{pod:?}");
     let md = std::fs::read_to_string(out_dir.join("solve.md")).unwrap();
     assert!(md.contains(said), "{md}");
     let json: serde_json::Value =

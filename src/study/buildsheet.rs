@@ -177,7 +177,7 @@ impl BuildSheet {
             for p in props.iter() {
                 rows.push((
                     format!("{} ({label})", p.name.replace('_', " ")),
-                    format!("{} kg·m²", g(p.value)),
+                    format!("{} {}", g(p.value), unit_text(p.unit)),
                 ));
             }
         }
@@ -249,9 +249,21 @@ pub fn sig(x: f64, n: usize) -> String {
     }
 }
 
+/// A launcher property's unit as a reader writes it: its key suffix ("kgm2", "hz") in the
+/// report's notation; an unknown one as it is.
+fn unit_text(unit: &str) -> &str {
+    match unit {
+        "kgm2" => "kg·m²",
+        "hz" => "Hz",
+        "m" => "m",
+        "rad" => "rad",
+        other => other,
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::sig;
+    use super::{sig, unit_text};
 
     #[test]
     fn significant_figures() {
@@ -262,5 +274,14 @@ mod tests {
         assert_eq!(sig(2.0e7, 4), "2.000e7");
         assert_eq!(sig(1774.4, 4), "1774");
         assert_eq!(sig(-1.5e-5, 3), "-1.50e-5");
+    }
+
+    /// The vehicle launcher's pod frequency printed "3.700 kg·m²" (issue 22, item 5): a
+    /// property's line carries its own unit.
+    #[test]
+    fn a_property_line_carries_its_own_unit() {
+        assert_eq!(unit_text("hz"), "Hz");
+        assert_eq!(unit_text("kgm2"), "kg·m²");
+        assert_eq!(unit_text("n_m_per_rad"), "n_m_per_rad");
     }
 }
