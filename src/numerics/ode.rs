@@ -141,8 +141,9 @@ pub(crate) fn scaled_rms<const N: usize>(
 }
 
 /// The next step of an adaptive stepper from `t` with the controller's `h`: (step, its end,
-/// whether it is the last). Within 1 % of `t_end` the step is stretched to land on it. Errors
-/// when `attempted` reaches `max_steps` or the step falls below `h_min` or the resolution of t.
+/// whether it is the last). A step reaching within 1 % of `t_end`, or past it, is set to land on
+/// it exactly. Errors when `attempted` reaches `max_steps` or the step falls below `h_min` or
+/// the resolution of t.
 #[inline]
 pub(crate) fn next_step(
     t: f64,
