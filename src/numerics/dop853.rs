@@ -112,6 +112,8 @@ const A11: [(usize, f64); 9] = [
     (9, 1.23605671757943030647266201528e1),
     (10, 6.43392746015763530355970484046e-1),
 ];
+/// Stages 1–11's rows.
+const ROWS: [&[(usize, f64)]; 11] = [&A1, &A2, &A3, &A4, &A5, &A6, &A7, &A8, &A9, &A10, &A11];
 /// The 8th-order weights b_j (the row a_12,j: y_new is stage 12's argument).
 const B: [(usize, f64); 8] = [
     (0, 5.42937341165687622380535766363e-2),
@@ -382,16 +384,13 @@ pub(crate) fn dop853<const N: usize, S: OdeSystem<N>>(
     };
     h = h.max(tol.h_min).min(tol.h_max);
 
-    let mut reject_prev = false;
-    let mut steps = 0usize;
-    let mut rejected = 0usize;
-    let mut first_step = true;
-    let rows: [&[(usize, f64)]; 11] = [&A1, &A2, &A3, &A4, &A5, &A6, &A7, &A8, &A9, &A10, &A11];
+    let (mut steps, mut rejected) = (0usize, 0usize);
+    let (mut reject_prev, mut first_step) = (false, true);
 
     loop {
         let (hh, t_new, last) = next_step(t, h, t_end, steps + rejected, tol)?;
 
-        for (i, row) in rows.iter().enumerate() {
+        for (i, row) in ROWS.iter().enumerate() {
             let s = i + 1;
             let ts = if s == 11 { t_new } else { t + C[s] * hh };
             k[s] = eval_rhs(sys, ts, &stage_point(&y, hh, &k, row), &mut evals)?;
@@ -421,17 +420,8 @@ pub(crate) fn dop853<const N: usize, S: OdeSystem<N>>(
                 || Dense853::new(sys, t, hh, &y, &y_new, &k, &mut evals),
                 observer,
             )?;
-            if let Some((t_stop, y_stop, event)) = stop {
-                return Ok(Outcome {
-                    t: t_stop,
-                    y: y_stop,
-                    event,
-                    steps,
-                    rejected,
-                    rhs_evals: evals,
-                    // After an event, the controller's proposal; at the end, the unclipped one.
-                    h_next: if event.is_some() { h_new } else { h_new.max(h) },
-                });
+            if let Some(stop) = stop {
+                return Ok(Outcome::at_stop(stop, (steps, rejected, evals), h_new, h));
             }
             first_step = false;
             t = t_new;

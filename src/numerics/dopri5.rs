@@ -244,17 +244,8 @@ pub(crate) fn dopri5<const N: usize, S: OdeSystem<N>>(
                 },
                 observer,
             )?;
-            if let Some((t_stop, y_stop, event)) = stop {
-                return Ok(Outcome {
-                    t: t_stop,
-                    y: y_stop,
-                    event,
-                    steps,
-                    rejected,
-                    rhs_evals: evals,
-                    // After an event, the controller's proposal; at the end, the unclipped one.
-                    h_next: if event.is_some() { h_new } else { h_new.max(h) },
-                });
+            if let Some(stop) = stop {
+                return Ok(Outcome::at_stop(stop, (steps, rejected, evals), h_new, h));
             }
             first_step = false;
             t = t_new;

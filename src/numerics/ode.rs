@@ -171,6 +171,28 @@ pub(crate) fn next_step(
 /// Where an integration stops: the time, the state and the terminal event (None: t_end).
 pub(crate) type Stop<const N: usize> = (f64, SVector<f64, N>, Option<usize>);
 
+impl<const N: usize> Outcome<N> {
+    /// The outcome of an adaptive stepper at `stop`, with its counts (accepted, rejected,
+    /// evaluations) and the controller's proposal `h_new` (after an event) or, at t_end, the
+    /// unclipped one, the larger of `h_new` and the step `h` it had before clipping.
+    pub(crate) fn at_stop(
+        (t, y, event): Stop<N>,
+        (steps, rejected, rhs_evals): (usize, usize, usize),
+        h_new: f64,
+        h: f64,
+    ) -> Outcome<N> {
+        Outcome {
+            t,
+            y,
+            event,
+            steps,
+            rejected,
+            rhs_evals,
+            h_next: if event.is_some() { h_new } else { h_new.max(h) },
+        }
+    }
+}
+
 /// Where an accepted step `[t, t_new]` ends the integration: at the earliest terminal event
 /// inside it (located on the continuous extension `make_interp` builds), or at `t_new` when it
 /// is the last step. The observer sees the stopping point, or `t_new` when the integration goes
