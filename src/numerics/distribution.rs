@@ -188,6 +188,31 @@ pub fn normal_quantile(p: f64) -> f64 {
     -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * p)
 }
 
+/// (Φ(a), Φ(b)) of a truncated normal's bounds over σ, memoised per thread: a quasi-Monte
+/// Carlo draw otherwise spends two erfc on them besides its Φ⁻¹, and the same few
+/// distributions are drawn millions of times (the control variate's reference sample). A
+/// pure function's cache: the values are `normal_cdf`'s, bit for bit.
+fn bounds_cdf(a: f64, b: f64) -> (f64, f64) {
+    use std::cell::RefCell;
+    const SLOTS: usize = 8;
+    type Memo = ([(u64, u64, f64, f64); SLOTS], usize);
+    thread_local! {
+        static MEMO: RefCell<Memo> = const { RefCell::new(([(u64::MAX, u64::MAX, 0.0, 0.0); SLOTS], 0)) };
+    }
+    let key = (a.to_bits(), b.to_bits());
+    MEMO.with(|m| {
+        let mut m = m.borrow_mut();
+        if let Some(&(_, _, pa, pb)) = m.0.iter().find(|e| (e.0, e.1) == key) {
+            return (pa, pb);
+        }
+        let (pa, pb) = (normal_cdf(a), normal_cdf(b));
+        let next = m.1;
+        m.0[next] = (key.0, key.1, pa, pb);
+        m.1 = (next + 1) % SLOTS;
+        (pa, pb)
+    })
+}
+
 impl Distribution {
     /// The inverse CDF at u ∈ (0, 1): the draw a uniform u maps to (quasi-Monte Carlo
     /// sampling). Normal σΦ⁻¹(u); uniform low + u(high − low); truncated normal
@@ -202,7 +227,7 @@ impl Distribution {
                 if sigma == 0.0 {
                     return 0.0;
                 }
-                let (pa, pb) = (normal_cdf(low / sigma), normal_cdf(high / sigma));
+                let (pa, pb) = bounds_cdf(low / sigma, high / sigma);
                 (sigma * normal_quantile(pa + u * (pb - pa))).clamp(low, high)
             }
             Distribution::Rayleigh { sigma } => sigma * (-2.0 * (-u).ln_1p()).sqrt(),

@@ -88,10 +88,25 @@ pub fn owen_block_seed(seed: u64, index: u64, dim: u32) -> u32 {
 /// [`owen_sobol`] with its block's seed `s` ([`owen_block_seed`]) given.
 #[inline]
 pub fn owen_sobol_in(s: u32, index: u64, dim: u32) -> f64 {
-    use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev};
+    owen_sobol_shuffled(s, owen_shuffle(s, index), dim)
+}
+
+/// The shuffled index of point `index` in the block of seed `s` ([`owen_block_seed`]): the same
+/// for every dimension of the block, so a caller drawing many coordinates of one point computes
+/// it once ([`owen_sobol_shuffled`]).
+#[inline]
+pub fn owen_shuffle(s: u32, index: u64) -> u32 {
+    use sobol_burley::parts::{hash, owen_scramble_rev};
     let i = (index % OWEN_SOBOL_POINTS) as u32;
+    owen_scramble_rev(i.reverse_bits(), hash(s ^ 0x79c6_8e4a))
+}
+
+/// Coordinate `dim` of the point whose shuffled index in the block of seed `s` is `shuffled`
+/// ([`owen_shuffle`]): [`owen_sobol_in`] without the index shuffle.
+#[inline]
+pub fn owen_sobol_shuffled(s: u32, shuffled: u32, dim: u32) -> f64 {
+    use sobol_burley::parts::{hash, owen_scramble_rev, sobol_rev};
     let d = dim % sobol_burley::NUM_DIMENSIONS;
-    let shuffled = owen_scramble_rev(i.reverse_bits(), hash(s ^ 0x79c6_8e4a));
     let x = sobol_rev(shuffled, d);
     let scramble = {
         let s = s.wrapping_mul(0x9c8f_2d3b);

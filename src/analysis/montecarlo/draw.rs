@@ -16,7 +16,7 @@ use crate::model::dispersion::{
 };
 use crate::numerics::distribution::Distribution;
 use crate::numerics::random::{self, Stream};
-use crate::numerics::sampling::{owen_block_seed, owen_sobol_in};
+use crate::numerics::sampling::{owen_block_seed, owen_shuffle, owen_sobol_shuffled};
 
 /// Every draw of one sample.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,6 +38,8 @@ enum Source {
         dim: u32,
         /// The scramble seed of the current block of 256 dimensions.
         block: u32,
+        /// The point's shuffled index in that block ([`owen_shuffle`], once per block).
+        shuffled: u32,
     },
 }
 
@@ -52,11 +54,13 @@ impl Source {
         let mut rng = random::stream(seed ^ SOBOL_SALT, index % k);
         let seed = rand_core::Rng::next_u64(&mut rng);
         let point = index / k;
+        let block = owen_block_seed(seed, point, 0);
         Source::Sobol {
             seed,
             point,
             dim: 0,
-            block: owen_block_seed(seed, point, 0),
+            block,
+            shuffled: owen_shuffle(block, point),
         }
     }
 
@@ -68,11 +72,13 @@ impl Source {
                 point,
                 dim,
                 block,
+                shuffled,
             } => {
                 if *dim > 0 && dim.is_multiple_of(sobol_burley::NUM_DIMENSIONS) {
                     *block = owen_block_seed(*seed, *point, *dim);
+                    *shuffled = owen_shuffle(*block, *point);
                 }
-                let u = owen_sobol_in(*block, *point, *dim);
+                let u = owen_sobol_shuffled(*block, *shuffled, *dim);
                 *dim += 1;
                 u
             }

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::draw::sample_draw;
 use super::inputs::{InputKind, InputSpace};
-use super::stats::{ellipse, median_radius, Ellipse};
+use super::stats::{ellipse, median_radius, radius_quantiles, Ellipse};
 use crate::model::dispersion::{DispersionSpec, Sampling};
 
 /// Reference points of ŷ for the statistics without a closed form (2²⁰ ≈ 1.05 × 10⁶), fewer
@@ -62,6 +62,9 @@ pub struct ReferenceStats {
     pub r90_m: f64,
 }
 
+/// Points per parallel chunk of the reference sample.
+const REFERENCE_CHUNK: usize = 1024;
+
 /// The reference inputs u − ū, one column of `points` f32 per input (column-major, so that
 /// ŷ over the sample is p vectorised multiply-adds).
 pub struct ReferenceInputs {
@@ -87,22 +90,31 @@ impl ReferenceInputs {
         };
         let mean = space.means();
         let q = space.len();
-        let mut rows = vec![0f32; points * q];
-        if q > 0 {
-            rows.par_chunks_mut(q * 1024)
-                .enumerate()
-                .for_each(|(c, chunk)| {
-                    for (k, row) in chunk.chunks_mut(q).enumerate() {
-                        let i = (c * 1024 + k) as u64;
-                        let u = space.values(&sample_draw(&s, i, space.rounds));
-                        for ((r, x), m) in row.iter_mut().zip(&u).zip(&mean) {
-                            *r = (x - m) as f32;
-                        }
+        // Chunks of points in parallel, each written column by column; a column is then its
+        // chunks' in order (the same values whatever the thread count).
+        let chunks: Vec<Vec<Vec<f32>>> = (0..points.div_ceil(REFERENCE_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let lo = c * REFERENCE_CHUNK;
+                let hi = (lo + REFERENCE_CHUNK).min(points);
+                let mut cols = vec![Vec::with_capacity(hi - lo); q];
+                for i in lo..hi {
+                    let u = space.values(&sample_draw(&s, i as u64, space.rounds));
+                    for ((col, x), m) in cols.iter_mut().zip(&u).zip(&mean) {
+                        col.push((x - m) as f32);
                     }
-                });
-        }
+                }
+                cols
+            })
+            .collect();
         let columns = (0..q)
-            .map(|k| rows.iter().skip(k).step_by(q).copied().collect())
+            .map(|k| {
+                let mut col = Vec::with_capacity(points);
+                for chunk in &chunks {
+                    col.extend_from_slice(&chunk[k]);
+                }
+                col
+            })
             .collect();
         ReferenceInputs {
             p: q,
@@ -206,9 +218,12 @@ impl SideMap {
         if let Some(refs) = refs {
             let pts = self.reference_points(refs);
             let (m, _) = super::stats::mean_cov(&pts);
-            out.cep_m = median_radius(&pts, m, 0.5);
-            out.cep_aim_m = median_radius(&pts, aim, 0.5);
-            out.r90_m = median_radius(&pts, m, 0.9);
+            let (about_mpi, about_aim) = rayon::join(
+                || radius_quantiles(&pts, m, &[0.5, 0.9]),
+                || median_radius(&pts, aim, 0.5),
+            );
+            (out.cep_m, out.r90_m) = (about_mpi[0], about_mpi[1]);
+            out.cep_aim_m = about_aim;
         }
         out
     }
@@ -218,23 +233,35 @@ impl SideMap {
         let rounds = self.y0_m.len();
         let m = refs.points;
         let mut out = vec![[0.0f64; 2]; m * rounds];
-        for j in 0..rounds {
-            let (mut a, mut b) = (vec![0f32; m], vec![0f32; m]);
-            for (col, u) in self.columns.iter().zip(&refs.columns) {
-                let (ca, cb) = (col[j][0] as f32, col[j][1] as f32);
-                if ca == 0.0 && cb == 0.0 {
-                    continue;
-                }
-                for ((x, y), &v) in a.iter_mut().zip(b.iter_mut()).zip(u) {
-                    *x += ca * v;
-                    *y += cb * v;
-                }
-            }
-            let y0 = self.y0_m[j];
-            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
-                out[i * rounds + j] = [y0[0] + *x as f64, y0[1] + *y as f64];
-            }
+        if rounds == 0 {
+            return out;
         }
+        // Chunks of points in parallel; within a point the columns in order (the same sums
+        // whatever the thread count).
+        out.par_chunks_mut(REFERENCE_CHUNK * rounds)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let lo = c * REFERENCE_CHUNK;
+                let len = chunk.len() / rounds;
+                for j in 0..rounds {
+                    let (mut a, mut b) = (vec![0f32; len], vec![0f32; len]);
+                    for (col, u) in self.columns.iter().zip(&refs.columns) {
+                        let (ca, cb) = (col[j][0] as f32, col[j][1] as f32);
+                        if ca == 0.0 && cb == 0.0 {
+                            continue;
+                        }
+                        let u = &u[lo..lo + len];
+                        for ((x, y), &v) in a.iter_mut().zip(b.iter_mut()).zip(u) {
+                            *x += ca * v;
+                            *y += cb * v;
+                        }
+                    }
+                    let y0 = self.y0_m[j];
+                    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                        chunk[i * rounds + j] = [y0[0] + *x as f64, y0[1] + *y as f64];
+                    }
+                }
+            });
         out
     }
 }

@@ -131,26 +131,39 @@ pub fn ellipse(cov: &Matrix2<f64>) -> Ellipse {
 /// The order statistics are found among the squared distances (√ is monotonic, so they are the
 /// same points) and only the two that the quantile interpolates are square-rooted.
 pub fn median_radius(points: &[[f64; 2]], centre: [f64; 2], q: f64) -> f64 {
+    radius_quantiles(points, centre, &[q])[0]
+}
+
+/// [`median_radius`] at every quantile of `qs`, from one set of squared distances (computed in
+/// parallel for a large sample: the same values; each selection finds the same order
+/// statistic whatever order the previous one left).
+pub fn radius_quantiles(points: &[[f64; 2]], centre: [f64; 2], qs: &[f64]) -> Vec<f64> {
+    use rayon::prelude::*;
     let mut r2: Vec<f64> = points
-        .iter()
+        .par_iter()
+        .with_min_len(1 << 14)
         .map(|p| {
             let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
             dx * dx + dy * dy
         })
         .collect();
     let n = r2.len();
-    if n == 0 {
-        return 0.0;
-    }
-    let h = (n - 1) as f64 * q;
-    let lo = h.floor() as usize;
-    let (_, a, rest) = r2.select_nth_unstable_by(lo, f64::total_cmp);
-    let a = a.sqrt();
-    if lo + 1 >= n || h == lo as f64 {
-        return a;
-    }
-    let b = rest.iter().copied().fold(f64::INFINITY, f64::min).sqrt();
-    a + (h - lo as f64) * (b - a)
+    qs.iter()
+        .map(|&q| {
+            if n == 0 {
+                return 0.0;
+            }
+            let h = (n - 1) as f64 * q;
+            let lo = h.floor() as usize;
+            let (_, a, rest) = r2.select_nth_unstable_by(lo, f64::total_cmp);
+            let a = a.sqrt();
+            if lo + 1 >= n || h == lo as f64 {
+                return a;
+            }
+            let b = rest.iter().copied().fold(f64::INFINITY, f64::min).sqrt();
+            a + (h - lo as f64) * (b - a)
+        })
+        .collect()
 }
 
 impl PatternStats {
