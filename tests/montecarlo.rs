@@ -648,6 +648,67 @@ fn solve_on_montecarlo_reports_the_optimum_and_the_rigid_reference() {
     assert!(md.contains("Monte Carlo at the optimum"), "{md}");
 }
 
+/// The bands of a Monte Carlo optimum (issue 22 item 2), on the main job's problem with a
+/// shorter search: the tolerance band, on the gain kept over rigid, inside the favourable
+/// band; every end inside the range with its 95 % interval, which holds the end; the terminal
+/// states the limit.
+#[test]
+fn a_montecarlo_optimum_has_its_bands_with_intervals() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = launchopt()
+        .args([
+            "solve",
+            "problems/cochran1980_design.toml",
+            "--set",
+            "design.samples=4",
+            "--set",
+            "design.local_evaluations=6",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("solve.json")).unwrap()).unwrap();
+    let best = json["result"]["best"]["ratio"].as_f64().unwrap();
+    assert!(
+        best < 1.0,
+        "the test needs an optimum that beats rigid: {best}"
+    );
+    let v = &json["variables"][0];
+    let limit = v["tolerance_limit"].as_f64().unwrap();
+    assert!((limit - (1.0 - 0.9 * (1.0 - best))).abs() < 1e-12, "{v}");
+    let (t, f) = (&v["tolerance_band"], &v["favourable_band"]);
+    let num = |b: &serde_json::Value, k: &str| b[k].as_f64().unwrap();
+    assert!(
+        num(f, "low") <= num(t, "low") && num(t, "high") <= num(f, "high"),
+        "{v}"
+    );
+    let intervals = &v["band_intervals"];
+    for (k, band) in [t, f].iter().enumerate() {
+        for (e, end, bound) in [(0, "low", "at_min"), (1, "high", "at_max")] {
+            let iv = &intervals[k][e];
+            if band[bound].as_bool().unwrap() {
+                continue;
+            }
+            let (lo, hi) = (iv[0].as_f64().unwrap(), iv[1].as_f64().unwrap());
+            assert!(lo <= num(band, end) && num(band, end) <= hi, "{v}");
+        }
+    }
+    let mut ends = 0;
+    for b in [t, f] {
+        ends += usize::from(!b["at_min"].as_bool().unwrap())
+            + usize::from(!b["at_max"].as_bool().unwrap());
+    }
+    assert!(ends >= 2, "{v}");
+    assert!(
+        text.contains("tolerance band (≥ 90 % of the gain over rigid kept"),
+        "{text}"
+    );
+}
+
 /// A Monte Carlo objective needs `[dispersion]`; `design.montecarlo.n` needs a Monte Carlo
 /// objective; tolerances are not design variables.
 #[test]

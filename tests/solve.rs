@@ -343,7 +343,7 @@ fn the_main_job_beats_the_rigid_reference_and_shows_both_planes() {
         "{text}"
     );
     assert!(text.contains("Δψ_w") && text.contains("Δγ"), "{text}");
-    assert!(text.contains("favourable band (ratio < 1)"), "{text}");
+    assert!(text.contains("favourable band (ratio ≤ 1)"), "{text}");
     let r = run(doc("problems/cochran1980_solve_frequency.toml"));
     assert!(r.best.value < 0.8, "ratio {}", r.best.value);
     let f = r.best.x[0];
@@ -577,4 +577,69 @@ fn no_design_beating_rigid_is_said_in_words_and_in_json() {
         serde_json::from_slice(&std::fs::read(out_dir.join("solve.json")).unwrap()).unwrap();
     assert_eq!(json["beats_rigid"], serde_json::Value::Bool(false));
     assert!(json["result"]["best"]["ratio"].as_f64().unwrap() >= 1.0);
+}
+
+/// Issue 22 item 2: the bands' ends are located to 0.5 % of the variable's range. On the
+/// proxy main job (a smooth curve): each end that is not on a bound has a flown design on
+/// either side of it within that resolution (inside ≤ limit < outside), and a fine sweep of the
+/// same objective (steps of a quarter of the resolution) crosses the limit within the
+/// resolution of the reported end. The tolerance band keeps ≥ 90 % of the gain over rigid, so
+/// it lies inside the favourable band.
+#[test]
+fn band_ends_are_bisected_to_half_a_percent_of_the_range() {
+    use launchopt::optimize::DesignObjective;
+    use launchopt::study::solve::{tolerance_limit, BAND_RESOLUTION};
+    let obj = objective_of(doc("problems/cochran1980_solve_frequency.toml")).unwrap();
+    let report =
+        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), true).unwrap();
+    let v = &obj.variables()[0];
+    let res = BAND_RESOLUTION * (v.max - v.min);
+    let vr = &report.variables[0];
+    let r_best = report.result.best.value;
+    let limit = tolerance_limit(r_best).unwrap();
+    assert_eq!(vr.tolerance_limit, Some(limit));
+    assert!((limit - (1.0 - 0.9 * (1.0 - r_best))).abs() < 1e-15);
+    let tol = vr.tolerance_band.unwrap();
+    let fav = vr.favourable_band.unwrap();
+    assert!(
+        fav.low <= tol.low && tol.high <= fav.high,
+        "{tol:?} in {fav:?}"
+    );
+    let slice = &report.slices[0].points;
+    let at = |x: f64| {
+        let e = obj.evaluate(&[x]).unwrap();
+        e.value
+    };
+    let mut ends = 0;
+    for (band, lim) in [(tol, limit), (fav, 1.0)] {
+        for (end, on_bound, dir) in [(band.low, band.at_min, -1.0), (band.high, band.at_max, 1.0)] {
+            if on_bound {
+                continue;
+            }
+            ends += 1;
+            // Flown designs bracket the end within the resolution.
+            let inside = slice
+                .iter()
+                .any(|p| (p.0 - end) * dir <= 0.0 && (p.0 - end).abs() <= res && p.1 <= lim);
+            let outside = slice
+                .iter()
+                .any(|p| (p.0 - end) * dir >= 0.0 && (p.0 - end).abs() <= res && p.1 > lim);
+            assert!(inside && outside, "end {end} of {band:?}: {slice:?}");
+            // An independent fine sweep about the end.
+            let step = 0.25 * res;
+            let xs: Vec<f64> = (-8..=8).map(|k| end + step * k as f64).collect();
+            let vals: Vec<f64> = xs.iter().map(|&x| at(x)).collect();
+            // The crossing nearest the end (a narrow band's other end may be in the sweep too).
+            let cross = (1..xs.len())
+                .filter(|&k| (vals[k - 1] <= lim) != (vals[k] <= lim))
+                .map(|k| 0.5 * (xs[k - 1] + xs[k]))
+                .min_by(|a, b| (a - end).abs().total_cmp(&(b - end).abs()))
+                .expect("the fine sweep crosses the limit near the end");
+            assert!((cross - end).abs() <= res, "end {end}, fine sweep {cross}");
+        }
+    }
+    assert!(
+        ends >= 2,
+        "the test needs band ends inside the range: {vr:?}"
+    );
 }

@@ -9,10 +9,10 @@ use crate::analysis::direction::Robust;
 use crate::analysis::measure::Dispersion;
 use crate::optimize::SolveObserver;
 use crate::problem::AngleUnit;
-use crate::report::solve::write_all;
+use crate::report::solve::{band_text, write_all};
 use crate::study::buildsheet::sig;
 use crate::study::objective::ScenarioObjective;
-use crate::study::solve::{objective, solve, SolveReport};
+use crate::study::solve::{objective, solve, SolveReport, GAIN_KEPT};
 use crate::study::Study;
 
 /// A constraint value g above this (relative to its limit) is violated.
@@ -179,33 +179,34 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             if let Some(b) = vr.on_bound {
                 println!("      warning: on the {b} bound of the range searched — a better design may lie beyond it");
             }
-            match &vr.tolerance_band {
-                Some(t) => {
+            let iv = |k: usize| vr.band_intervals.map(|b| b[k]);
+            match (&vr.tolerance_band, vr.tolerance_limit) {
+                (Some(t), Some(limit)) => {
                     println!(
-                        "      objective within 10 % of its optimum value for {} … {}{}",
-                        sig(t.low, 4),
-                        sig(t.high, 4),
+                        "      tolerance band (≥ {:.0} % of the gain over rigid kept: ratio ≤ {limit:.4}) {}{}",
+                        100.0 * GAIN_KEPT,
+                        band_text(t, iv(0)),
                         bound_note(t.at_min, t.at_max)
                     );
                     // A band narrower than ±1 % of the value cannot be built to.
                     let half = 0.5 * (t.high - t.low);
                     if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
                         println!(
-                            "      warning: a knife-edge optimum — its 10 % band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
+                            "      warning: a knife-edge optimum — its tolerance band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
                             sig(100.0 * half / vr.value.abs(), 2)
                         );
                     }
                 }
-                None if report.slices.is_empty() => {}
-                None => {
-                    println!("      objective within 10 % of its optimum value: only at the optimum (a knife-edge)")
+                _ if report.slices.is_empty() => {}
+                (_, None) => println!("      tolerance band: none (no gain over rigid to keep)"),
+                (None, Some(_)) => {
+                    println!("      tolerance band: only at the optimum (a knife-edge)")
                 }
             }
             if let Some(f) = &vr.favourable_band {
                 println!(
-                    "      favourable band (ratio < 1) {} … {}{}",
-                    sig(f.low, 4),
-                    sig(f.high, 4),
+                    "      favourable band (ratio ≤ 1) {}{}",
+                    band_text(f, iv(1)),
                     bound_note(f.at_min, f.at_max)
                 );
             }

@@ -1,14 +1,15 @@
 //! The objective along each variable through a design, over the variable's whole range: a
 //! uniform grid of `across` points from min to max, and 9 points within ±5 % of the range about
-//! the design (to resolve the bands near it), evaluated in parallel (outside the search's log: a
-//! report, not a search step). From a slice: the **band** about the design where the objective
-//! stays under a limit — within 10 % of the optimum (the manufacturing tolerance band), or below
-//! the rigid reference (the favourable band).
+//! the design, evaluated in parallel (outside the search's log: a report, not a search step).
+//! From a slice: the **band** about the design where the objective stays under a limit — the
+//! designs keeping most of the optimum's gain over rigid (the manufacturing tolerance band), or
+//! below the rigid reference (the favourable band) — bracketed by the slice's points and its
+//! ends then located by bisection ([`refine_band`]).
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::DesignObjective;
+use super::{DesignObjective, Evaluated};
 
 /// The objective along one variable through the design, in increasing order of the variable.
 #[derive(Clone, Debug, Serialize)]
@@ -33,13 +34,7 @@ impl Slice {
     /// when the objective at the design's nearest slice point is above the limit.
     pub fn band(&self, x: f64, limit: f64) -> Option<Band> {
         let p = &self.points;
-        if p.is_empty() {
-            return None;
-        }
-        let i0 = (0..p.len()).min_by(|&a, &b| (p[a].0 - x).abs().total_cmp(&(p[b].0 - x).abs()))?;
-        if p[i0].1 > limit {
-            return None;
-        }
+        let (lo, hi) = self.band_indices(x, limit)?;
         let cross = |a: (f64, f64), b: (f64, f64)| {
             // a inside (≤ limit), b outside.
             if b.1 == a.1 {
@@ -48,14 +43,6 @@ impl Slice {
                 a.0 + (limit - a.1) / (b.1 - a.1) * (b.0 - a.0)
             }
         };
-        let mut lo = i0;
-        while lo > 0 && p[lo - 1].1 <= limit {
-            lo -= 1;
-        }
-        let mut hi = i0;
-        while hi + 1 < p.len() && p[hi + 1].1 <= limit {
-            hi += 1;
-        }
         Some(Band {
             low: if lo == 0 {
                 p[0].0
@@ -71,10 +58,168 @@ impl Slice {
             at_max: hi + 1 == p.len(),
         })
     }
+
+    /// The first and last slice points of the contiguous run about `x` where the objective is
+    /// ≤ `limit` (`None` when the point nearest `x` is above it).
+    fn band_indices(&self, x: f64, limit: f64) -> Option<(usize, usize)> {
+        let p = &self.points;
+        let i0 = (0..p.len()).min_by(|&a, &b| (p[a].0 - x).abs().total_cmp(&(p[b].0 - x).abs()))?;
+        if p[i0].1 > limit {
+            return None;
+        }
+        let mut lo = i0;
+        while lo > 0 && p[lo - 1].1 <= limit {
+            lo -= 1;
+        }
+        let mut hi = i0;
+        while hi + 1 < p.len() && p[hi + 1].1 <= limit {
+            hi += 1;
+        }
+        Some((lo, hi))
+    }
 }
 
-/// Slices through `x` of every variable: `across` points over the whole range and 9 about `x`.
-pub fn slices<O: DesignObjective>(objective: &O, x: &[f64], across: usize) -> Vec<Slice> {
+/// A band whose ends were located by bisection ([`refine_band`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefinedBand {
+    pub band: Band,
+    /// The objective's slope d(objective)/dx across each located end (low, high), from the
+    /// last bracket; `None` at a bound of the range, or where the outside point failed.
+    pub slopes: [Option<f64>; 2],
+    /// The designs evaluated by the bisection (x, objective), to add to the slice.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The band of `slice` about the design `x` (variable `i`) where the objective is ≤ `limit`,
+/// each end that is not on a bound located by bisection between the slice points that bracket
+/// it until the bracket is no wider than `tol` (or adjacent grid values), then placed by linear
+/// interpolation inside that last bracket. A design that cannot be evaluated counts as outside
+/// the band. The two ends are bisected in parallel.
+pub fn refine_band<O: DesignObjective>(
+    objective: &O,
+    x: &[f64],
+    i: usize,
+    slice: &Slice,
+    limit: f64,
+    tol: f64,
+) -> Option<RefinedBand> {
+    let (lo, hi) = slice.band_indices(x[i], limit)?;
+    let p = &slice.points;
+    let end = |inside: usize, outside: Option<usize>| -> (f64, Option<f64>, Vec<(f64, f64)>) {
+        match outside {
+            None => (p[inside].0, None, Vec::new()),
+            Some(o) => bisect_end(objective, x, i, p[inside], p[o], limit, tol),
+        }
+    };
+    let ((low, s_low, mut pts), (high, s_high, pts_high)) = rayon::join(
+        || end(lo, lo.checked_sub(1)),
+        || end(hi, (hi + 1 < p.len()).then_some(hi + 1)),
+    );
+    pts.extend(pts_high);
+    Some(RefinedBand {
+        band: Band {
+            low,
+            high,
+            at_min: lo == 0,
+            at_max: hi + 1 == p.len(),
+        },
+        slopes: [s_low, s_high],
+        points: pts,
+    })
+}
+
+/// One band end between `inside` (objective ≤ `limit`) and `outside`: the bracket shrunk until
+/// it is no wider than `tol`, then the crossing interpolated in it; with the slope there and the
+/// points flown. Each new design is the ITP method's (Oliveira & Takahashi 2020, *An
+/// enhancement of the bisection method average performance preserving minmax optimality*, ACM
+/// TOMS 47: interpolate, truncate, project; κ₁ = 0.2, κ₂ = 2, n₀ = 1): never more evaluations
+/// than bisection plus one, far fewer on a smooth curve. Every evaluation keeps the bracket
+/// (inside ≤ limit < outside); a design that cannot be evaluated is outside.
+fn bisect_end<O: DesignObjective>(
+    objective: &O,
+    x: &[f64],
+    i: usize,
+    inside: (f64, f64),
+    outside: (f64, f64),
+    limit: f64,
+    tol: f64,
+) -> (f64, Option<f64>, Vec<(f64, f64)>) {
+    let v = &objective.variables()[i];
+    let (x0, span) = (inside.0, outside.0 - inside.0);
+    // In u = (x − x0)/span the bracket is [ua, ub] ⊂ [0, 1] with g = objective − limit
+    // ≤ 0 at ua and > 0 at ub.
+    let (mut ua, mut ga, mut ub, mut gb) = (0.0f64, inside.1 - limit, 1.0f64, outside.1 - limit);
+    let eps = 0.5 * tol / span.abs();
+    let n_max = ((1.0 / (2.0 * eps)).log2().ceil().max(0.0) as i32) + 1;
+    let mut flown = Vec::new();
+    let mut j = 0;
+    while ub - ua > 2.0 * eps {
+        let w = ub - ua;
+        let half = 0.5 * (ua + ub);
+        let r = (eps * 2f64.powi(n_max - j) - 0.5 * w).max(0.0);
+        let delta = 0.2 * w * w;
+        let u_itp = if gb.is_finite() && gb > ga {
+            let falsi = (gb * ua - ga * ub) / (gb - ga);
+            let sigma = (half - falsi).signum();
+            let xt = if delta <= (half - falsi).abs() {
+                falsi + sigma * delta
+            } else {
+                half
+            };
+            if (xt - half).abs() <= r {
+                xt
+            } else {
+                half - sigma * r
+            }
+        } else {
+            half
+        };
+        j += 1;
+        let m = v.snap(x0 + span * u_itp);
+        let um = (m - x0) / span;
+        if !(ua < um && um < ub) {
+            break;
+        }
+        let mut pt = x.to_vec();
+        pt[i] = m;
+        match objective
+            .evaluate(&pt)
+            .ok()
+            .map(|e| e.value)
+            .filter(|f| f.is_finite())
+        {
+            Some(f) => {
+                flown.push((m, f));
+                if f <= limit {
+                    (ua, ga) = (um, f - limit);
+                } else {
+                    (ub, gb) = (um, f - limit);
+                }
+            }
+            None => (ub, gb) = (um, f64::INFINITY),
+        }
+    }
+    let (xa, xb) = (x0 + span * ua, x0 + span * ub);
+    if !gb.is_finite() || gb == ga {
+        return (xa, None, flown);
+    }
+    let at = xa + (-ga) / (gb - ga) * (xb - xa);
+    (at, Some((gb - ga) / (xb - xa)), flown)
+}
+
+/// Slices through `x` of every variable: `across` points over the whole range and, with
+/// `near`, 9 about `x` (±5 % of the range: the curve's shape at the optimum; the bands' ends
+/// are bisected apart, [`refine_band`]). The designs of `known` that lie on a slice (every
+/// other variable at `x`'s value: all of them for one variable) join it, and a grid point
+/// within half the grid's spacing of one is not flown again (the range's bounds always
+/// are).
+pub fn slices<O: DesignObjective>(
+    objective: &O,
+    x: &[f64],
+    across: usize,
+    near: bool,
+    known: &[Evaluated<O::Details>],
+) -> Vec<Slice> {
     objective
         .variables()
         .iter()
@@ -82,14 +227,31 @@ pub fn slices<O: DesignObjective>(objective: &O, x: &[f64], across: usize) -> Ve
         .map(|(i, v)| {
             let range = v.max - v.min;
             let n = across.max(2) - 1;
+            let on_line: Vec<(f64, f64)> = known
+                .iter()
+                .filter(|e| e.value.is_finite() && e.x.len() == x.len())
+                .filter(|e| (0..x.len()).all(|j| j == i || e.x[j] == x[j]))
+                .map(|e| (e.x[i], e.value))
+                .collect();
+            let spacing = range / n as f64;
+            // The bounds always: a band reaches one only if the slice does.
             let mut xs: Vec<f64> = (0..=n)
+                .filter(|&k| {
+                    let g = v.min + range * k as f64 / n as f64;
+                    k == 0 || k == n || on_line.iter().all(|p| (p.0 - g).abs() > 0.5 * spacing)
+                })
                 .map(|k| v.min + range * k as f64 / n as f64)
-                .chain((0..9).map(|k| x[i] + range * (-0.05 + 0.0125 * k as f64)))
+                .chain(
+                    (0..if near { 9 } else { 0 })
+                        .map(|k| x[i] + range * (-0.05 + 0.0125 * k as f64)),
+                )
+                .chain(std::iter::once(x[i]))
                 .map(|xi| v.snap(xi.clamp(v.min, v.max)))
                 .collect();
             xs.sort_by(f64::total_cmp);
             xs.dedup();
-            let points = xs
+            xs.retain(|g| on_line.iter().all(|p| p.0 != *g));
+            let mut points: Vec<(f64, f64)> = xs
                 .par_iter()
                 .filter_map(|&xi| {
                     let mut p = x.to_vec();
@@ -97,6 +259,9 @@ pub fn slices<O: DesignObjective>(objective: &O, x: &[f64], across: usize) -> Ve
                     objective.evaluate(&p).ok().map(|e| (e.x[i], e.value))
                 })
                 .collect();
+            points.extend(on_line);
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            points.dedup_by(|a, b| a.0 == b.0);
             Slice {
                 key: v.key.clone(),
                 points,
@@ -119,7 +284,7 @@ mod tests {
             m: 0,
             f: |p: &[f64]| (p[0] * p[0] + 3.0 * p[1], vec![]),
         };
-        let s = slices(&obj, &[5.0, 0.0], 11);
+        let s = slices(&obj, &[5.0, 0.0], 11, true, &[]);
         assert_eq!(s.len(), 2);
         assert_eq!(s[0].key, "x");
         let xs: Vec<f64> = s[0].points.iter().map(|p| p.0).collect();
@@ -140,7 +305,7 @@ mod tests {
             m: 0,
             f: |p: &[f64]| ((p[0] - 5.0) * (p[0] - 5.0), vec![]),
         };
-        let s = &slices(&obj, &[5.0], 11)[0];
+        let s = &slices(&obj, &[5.0], 11, true, &[])[0];
         let b = s.band(5.0, 4.0).unwrap();
         assert_eq!(
             (b.low, b.high, b.at_min, b.at_max),

@@ -128,18 +128,19 @@ pub fn write_all(
     );
     let _ = writeln!(
         md,
-        "## Optimum\n\n| variable | value | bounds | within 10 % of the optimum | favourable band (ratio < 1) |\n|---|---|---|---|---|"
+        "## Optimum\n\n| variable | value | bounds | tolerance band ({}) | favourable band (ratio ≤ 1) |\n|---|---|---|---|---|",
+        tolerance_heading(report)
     );
-    let band = |b: &Option<crate::optimize::slices::Band>| match b {
-        Some(b) => format!(
-            "{:.4} … {:.4}{}{}",
-            b.low,
-            b.high,
-            if b.at_min { " (from min)" } else { "" },
-            if b.at_max { " (to max)" } else { "" }
-        ),
-        None => "—".to_string(),
-    };
+    let band =
+        |b: &Option<crate::optimize::slices::Band>, iv: Option<[Option<[f64; 2]>; 2]>| match b {
+            Some(b) => format!(
+                "{}{}{}",
+                band_text(b, iv),
+                if b.at_min { " (from min)" } else { "" },
+                if b.at_max { " (to max)" } else { "" }
+            ),
+            None => "—".to_string(),
+        };
     for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
         let vr = report.variables.get(i);
         let bound = match vr.and_then(|r| r.on_bound) {
@@ -153,10 +154,27 @@ pub fn write_all(
             x,
             v.min,
             v.max,
-            vr.map_or("—".into(), |r| band(&r.tolerance_band)),
-            vr.map_or("—".into(), |r| band(&r.favourable_band))
+            vr.map_or("—".into(), |r| band(
+                &r.tolerance_band,
+                r.band_intervals.map(|b| b[0])
+            )),
+            vr.map_or("—".into(), |r| band(
+                &r.favourable_band,
+                r.band_intervals.map(|b| b[1])
+            ))
         );
     }
+    let _ = writeln!(
+        md,
+        "\nThe tolerance band holds the designs that keep at least {:.0} % of the optimum's gain over the rigid reference; each band's ends are located by bisection to {} % of the variable's range, the others held at the optimum.{}",
+        100.0 * crate::study::solve::GAIN_KEPT,
+        100.0 * crate::study::solve::BAND_RESOLUTION,
+        if report.variables.iter().any(|v| v.band_intervals.is_some()) {
+            " In brackets: the 95 % interval of each end, from the ratio's interval at the optimum and the ratio's slope across the end."
+        } else {
+            ""
+        }
+    );
     if report.variables.iter().any(|v| v.on_bound.is_some()) {
         let _ = writeln!(md, "\n**Warning**: the optimum lies on a bound of the range searched; a better design may lie beyond it.");
     }
@@ -797,4 +815,26 @@ fn flight_figures(
     files.push(("deviations.svg".to_string(), svg(&c)?));
     let _ = writeln!(md, "![flight-path deviations](deviations.svg)\n");
     Ok(())
+}
+
+/// The tolerance band's heading: its ratio limit, or why there is none.
+pub fn tolerance_heading(report: &SolveReport) -> String {
+    match report.variables.iter().find_map(|v| v.tolerance_limit) {
+        Some(l) => format!(
+            "≥ {:.0} % of the gain kept: ratio ≤ {l:.4}",
+            100.0 * crate::study::solve::GAIN_KEPT
+        ),
+        None => "none: no gain over rigid to keep".into(),
+    }
+}
+
+/// "low … high" of a band to 4 significant figures, with each end's interval in brackets when
+/// given ([`crate::study::solve::VariableReport::band_intervals`]).
+pub fn band_text(b: &crate::optimize::slices::Band, iv: Option<[Option<[f64; 2]>; 2]>) -> String {
+    let end = |x: f64, i: Option<[f64; 2]>| match i {
+        Some([lo, hi]) => format!("{} [{}, {}]", sig(x, 4), sig(lo, 4), sig(hi, 4)),
+        None => sig(x, 4),
+    };
+    let [il, ih] = iv.unwrap_or([None, None]);
+    format!("{} … {}", end(b.low, il), end(b.high, ih))
 }

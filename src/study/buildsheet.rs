@@ -23,7 +23,7 @@ pub struct JointSheet {
     pub name: &'static str,
     pub stiffness_nm_per_rad: f64,
     pub damping_nms_per_rad: f64,
-    /// The stiffnesses over which the objective stays within 10 % of its optimum (from a
+    /// The stiffnesses over which ≥ 90 % of the optimum's gain over rigid is kept (from a
     /// frequency variable's tolerance band), N·m/rad.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness_band_nm_per_rad: Option<[f64; 2]>,
@@ -138,7 +138,7 @@ impl BuildSheet {
                 format!("{axis} spring K"),
                 match j.stiffness_band_nm_per_rad {
                     Some([lo, hi]) => format!(
-                        "{} N·m/rad ({} … {} keeps the objective within 10 %, ζ held)",
+                        "{} N·m/rad ({} … {} keeps ≥ 90 % of the optimum's gain over rigid, ζ held)",
                         g(j.stiffness_nm_per_rad),
                         g(lo),
                         g(hi)

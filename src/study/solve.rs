@@ -17,7 +17,7 @@ use crate::analysis::montecarlo::{
     Bootstrap, MonteCarlo, MonteCarloResult, ReferenceInputs, SampleRecord,
 };
 use crate::model::dispersion::Estimator;
-use crate::optimize::slices::{slices, Band, Slice};
+use crate::optimize::slices::{refine_band, slices, Band, Slice};
 use crate::optimize::solve::{solve as search, SolveResult};
 use crate::optimize::SolveObserver;
 use crate::problem::ProblemDoc;
@@ -56,8 +56,20 @@ pub struct SolveReport {
     pub proxy: Option<ProxyComparison>,
 }
 
-/// The objective stays within this fraction of the optimum over the tolerance band.
-pub const TOLERANCE_FRACTION: f64 = 0.10;
+/// The tolerance band keeps at least this fraction of the optimum's gain over the rigid
+/// reference: ratio ≤ 1 − GAIN_KEPT·(1 − r*) for an optimum of ratio r* < 1. On that absolute
+/// scale the band cannot leave the favourable region (a band "within 10 % of the optimum's
+/// value" could: from r* = 0.94 it admitted ratios up to 1.04, designs worse than rigid).
+pub const GAIN_KEPT: f64 = 0.90;
+
+/// Each band end is located to this fraction of its variable's range (bisection).
+pub const BAND_RESOLUTION: f64 = 0.005;
+
+/// The ratio limit of the tolerance band about an optimum of ratio `best` (`None` when the
+/// optimum has no gain over rigid to keep).
+pub fn tolerance_limit(best: f64) -> Option<f64> {
+    (best.is_finite() && best < 1.0).then_some(1.0 - GAIN_KEPT * (1.0 - best))
+}
 
 /// One design variable at the optimum.
 #[derive(Clone, Debug, Serialize)]
@@ -67,20 +79,50 @@ pub struct VariableReport {
     /// The optimum lies on a bound of the range searched (a better design may lie beyond it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub on_bound: Option<&'static str>,
-    /// Where the objective stays within 10 % of the optimum, the others held at the optimum.
+    /// The ratio limit of the tolerance band ([`tolerance_limit`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance_limit: Option<f64>,
+    /// Where the ratio stays ≤ the tolerance limit (≥ 90 % of the optimum's gain over rigid
+    /// kept), the others held at the optimum; its ends located by bisection.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tolerance_band: Option<Band>,
-    /// Where the ratio to the rigid reference stays below 1 (the favourable band).
+    /// Where the ratio to the rigid reference stays ≤ 1 (the favourable band), likewise.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub favourable_band: Option<Band>,
+    /// A Monte Carlo objective: the 95 % interval of each band end that is not on a bound
+    /// (tolerance band, then favourable band; each [low end, high end]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band_intervals: Option<[[Option<[f64; 2]>; 2]; 2]>,
 }
 
+/// The interval of a band end where the ratio crosses its limit with slope `slope`, for a
+/// ratio known to ± `half_width`: to first order the end moves by half_width / |slope| (over
+/// the fixed sample set the ratio's error is mostly common to neighbouring designs, a shift of
+/// the curve). Clamped to the variable's range.
+fn end_interval(
+    end: f64,
+    slope: Option<f64>,
+    half_width: f64,
+    min: f64,
+    max: f64,
+) -> Option<[f64; 2]> {
+    let s = slope.filter(|s| s.is_finite() && *s != 0.0)?.abs();
+    let d = half_width / s;
+    d.is_finite()
+        .then(|| [(end - d).clamp(min, max), (end + d).clamp(min, max)])
+}
+
+/// Per variable: the bands along its slice, their ends bisected ([`BAND_RESOLUTION`]) with the
+/// points flown added to the slice; with `half_width` (a Monte Carlo objective's ratio
+/// interval at the optimum), the ends' intervals.
 fn variable_reports(
     objective: &ScenarioObjective,
     best: &[f64],
     best_value: f64,
-    slices: &[Slice],
+    slices: &mut [Slice],
+    half_width: Option<f64>,
 ) -> Vec<VariableReport> {
+    let limit = tolerance_limit(best_value);
     objective
         .spec()
         .variables
@@ -96,14 +138,40 @@ fn variable_reports(
             } else {
                 None
             };
-            let slice = slices.get(i);
+            let resolution = BAND_RESOLUTION * (v.max - v.min);
+            let (tolerance, favourable) = match slices.get(i) {
+                None => (None, None),
+                Some(s) => rayon::join(
+                    || limit.and_then(|l| refine_band(objective, best, i, s, l, resolution)),
+                    || refine_band(objective, best, i, s, 1.0, resolution),
+                ),
+            };
+            if let Some(s) = slices.get_mut(i) {
+                for b in tolerance.iter().chain(&favourable) {
+                    s.points.extend(b.points.iter().copied());
+                }
+                s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                s.points.dedup_by(|a, b| a.0 == b.0);
+            }
+            let band_intervals = half_width
+                .filter(|_| tolerance.is_some() || favourable.is_some())
+                .map(|hw| {
+                    [&tolerance, &favourable].map(|b| match b {
+                        None => [None, None],
+                        Some(r) => [
+                            end_interval(r.band.low, r.slopes[0], hw, v.min, v.max),
+                            end_interval(r.band.high, r.slopes[1], hw, v.min, v.max),
+                        ],
+                    })
+                });
             VariableReport {
                 key: v.key.clone(),
                 value: x,
                 on_bound,
-                tolerance_band: slice
-                    .and_then(|s| s.band(x, best_value.abs() * (1.0 + TOLERANCE_FRACTION))),
-                favourable_band: slice.and_then(|s| s.band(x, 1.0)),
+                tolerance_limit: limit,
+                tolerance_band: tolerance.map(|r| r.band),
+                favourable_band: favourable.map(|r| r.band),
+                band_intervals,
             }
         })
         .collect()
@@ -180,54 +248,29 @@ pub fn solve(
         (Some(_), false) => proxy_comparison(objective, &result.best.x, stop).ok(),
         _ => None,
     };
-    let slices = if result.interrupted || !with_slices {
+    let mut slices = if result.interrupted || !with_slices {
         Vec::new()
     } else {
-        // A Monte Carlo design costs hundreds of flights: a coarser slice.
-        let across = if matches!(spec.objective, Dispersion::MonteCarlo(_)) {
-            9
-        } else {
-            25
-        };
-        slices(objective, &result.best.x, across)
+        slices_at(objective, &result)
     };
-    let variables = variable_reports(objective, &result.best.x, result.best.value, &slices);
+    let half_width = match (&montecarlo, spec.objective) {
+        (Some(m), Dispersion::MonteCarlo(stat)) => m
+            .ratio_interval(stat)
+            .map(|i| 0.5 * (i.high - i.low))
+            .filter(|h| h.is_finite()),
+        _ => None,
+    };
+    let variables = variable_reports(
+        objective,
+        &result.best.x,
+        result.best.value,
+        &mut slices,
+        half_width,
+    );
     let build_sheet = if result.interrupted {
         None
     } else {
-        let sim = objective.simulator_at(&result.best.x)?;
-        let pivot = objective
-            .doc_at(&result.best.x)?
-            .get("launcher.pivot_to_cg_m");
-        let mut sheet = BuildSheet::of(&sim, pivot)?;
-        if matches!(spec_objective(objective), Dispersion::Deviation(_)) {
-            sheet.envelope = Some(super::buildsheet::envelope(
-                &sim,
-                super::buildsheet::ENVELOPE_DIRECTIONS,
-            )?);
-        }
-        // A frequency variable's tolerance band as a stiffness band: K ∝ f² at a fixed inertia
-        // (K = I (2πf)², docs/design.md §3.7).
-        for vr in &variables {
-            let axes: &[&str] = match vr.key.as_str() {
-                "launcher.frequency_hz" => &["pitch", "yaw"],
-                "launcher.frequency_pitch_hz" => &["pitch"],
-                "launcher.frequency_yaw_hz" => &["yaw"],
-                _ => &[],
-            };
-            if let (Some(b), true) = (&vr.tolerance_band, vr.value > 0.0) {
-                for j in sheet.joints.iter_mut() {
-                    if axes.iter().any(|a| j.name == format!("launcher_{a}")) {
-                        let k = j.stiffness_nm_per_rad;
-                        j.stiffness_band_nm_per_rad = Some([
-                            k * (b.low / vr.value).powi(2),
-                            k * (b.high / vr.value).powi(2),
-                        ]);
-                    }
-                }
-            }
-        }
-        Some(sheet)
+        Some(build_sheet_at(objective, &result.best.x, &variables)?)
     };
     let nominal_jump =
         if result.interrupted || !matches!(spec_objective(objective), Dispersion::Deviation(_)) {
@@ -255,6 +298,66 @@ pub fn solve(
         out_of_sample,
         proxy,
     })
+}
+
+/// The build sheet of the design `x`, with each frequency variable's tolerance band as a
+/// stiffness band.
+fn build_sheet_at(
+    objective: &ScenarioObjective,
+    x: &[f64],
+    variables: &[VariableReport],
+) -> Result<BuildSheet, StudyError> {
+    let sim = objective.simulator_at(x)?;
+    let pivot = objective.doc_at(x)?.get("launcher.pivot_to_cg_m");
+    let mut sheet = BuildSheet::of(&sim, pivot)?;
+    if matches!(spec_objective(objective), Dispersion::Deviation(_)) {
+        sheet.envelope = Some(super::buildsheet::envelope(
+            &sim,
+            super::buildsheet::ENVELOPE_DIRECTIONS,
+        )?);
+    }
+    // A frequency variable's tolerance band as a stiffness band: K ∝ f² at a fixed inertia
+    // (K = I (2πf)², docs/design.md §3.7).
+    for vr in variables {
+        let axes: &[&str] = match vr.key.as_str() {
+            "launcher.frequency_hz" => &["pitch", "yaw"],
+            "launcher.frequency_pitch_hz" => &["pitch"],
+            "launcher.frequency_yaw_hz" => &["yaw"],
+            _ => &[],
+        };
+        if let (Some(b), true) = (&vr.tolerance_band, vr.value > 0.0) {
+            for j in sheet.joints.iter_mut() {
+                if axes.iter().any(|a| j.name == format!("launcher_{a}")) {
+                    let k = j.stiffness_nm_per_rad;
+                    j.stiffness_band_nm_per_rad = Some([
+                        k * (b.low / vr.value).powi(2),
+                        k * (b.high / vr.value).powi(2),
+                    ]);
+                }
+            }
+        }
+    }
+    Ok(sheet)
+}
+
+/// The slices through the optimum of `result` (the search's global sample joins them).
+fn slices_at(objective: &ScenarioObjective, result: &SolveResult<DesignDetails>) -> Vec<Slice> {
+    // A Monte Carlo design costs hundreds of flights: a coarser slice, and none of the
+    // points about the optimum (the bands' ends are bisected either way).
+    let mc = matches!(objective.spec().objective, Dispersion::MonteCarlo(_));
+    let known: Vec<_> = result
+        .samples
+        .iter()
+        .chain(std::iter::once(&result.best))
+        .cloned()
+        .collect();
+    slices(
+        objective,
+        &result.best.x,
+        if mc { 9 } else { 25 },
+        !mc,
+        &known,
+    )
 }
 
 impl SolveReport {
