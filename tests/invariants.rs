@@ -552,3 +552,52 @@ fn a_rocket_heavier_than_its_early_thrust_rests_on_the_aft_stop() {
     assert!(e.to_string().contains("launch.elevation_deg"), "{e}");
     assert_eq!(e.kind(), launchopt::numerics::ErrorKind::Input);
 }
+
+/// Issue 22 item 4: the static sag under the rockets' weight. No bundled problem's launcher sags
+/// anywhere near the 50 mrad warning (the largest, 7.7 mrad, is the 1977 vehicle launcher
+/// carrying its pod); a 1 Hz, 40 kg·m² launcher
+/// sags ~0.7 rad, and `simulate` says so on stderr and in its JSON's warnings.
+#[test]
+fn static_sag_is_small_on_every_bundled_problem_and_warned_when_large() {
+    use launchopt::sim::{Simulator, SAG_WARNING_RAD};
+    let mut largest = (0.0f64, String::new());
+    for entry in std::fs::read_dir("problems").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let doc = launchopt::problem::ProblemDoc::load(&path).unwrap();
+        let Ok(problem) = doc.validate() else {
+            continue;
+        };
+        let Ok(sim) = Simulator::new(problem.scenario) else {
+            continue;
+        };
+        let sag = sim.static_sag_rad().unwrap();
+        if sag > largest.0 {
+            largest = (sag, path.display().to_string());
+        }
+    }
+    eprintln!("largest bundled sag {largest:?}");
+    assert!(largest.0 < 0.2 * SAG_WARNING_RAD, "{largest:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = assert_cmd::Command::cargo_bin("launchopt")
+        .unwrap()
+        .args([
+            "simulate",
+            "problems/cochran1980_nontipoff.toml",
+            "--set",
+            "launcher.frequency_hz=1",
+            "--set",
+            "launcher.inertia_kgm2=40",
+            "--out",
+        ])
+        .arg(dir.path().join("s.json"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("sags 708 mrad"), "{err}");
+    let json = std::fs::read_to_string(dir.path().join("s.json")).unwrap();
+    assert!(json.contains("sags 708 mrad"), "{json}");
+}

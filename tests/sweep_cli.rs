@@ -246,7 +246,10 @@ fn robust_shortcut_reports_rms_and_their_ratio() {
     }
     let csv = std::fs::read_to_string(dir.path().join("robust.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    assert!(header.ends_with(",rms,rigid_rms"), "CSV header: {header}");
+    assert!(
+        header.ends_with(",rms,rigid_rms,static_sag_rad"),
+        "CSV header: {header}"
+    );
     // Without --robust the points carry no rms (the bundled problem's default is "none").
     let plain = sweep_ok(
         dir.path(),
@@ -376,19 +379,34 @@ fn a_value_that_fails_validation_names_the_key() {
         ],
         &[FREQ, "10010"],
     );
-    // Valid for the schema, but the physics rejects it part-way through the grid.
-    rejects(
-        &[
-            "--param",
-            "rail.detent_force_n",
-            "--from",
-            "8170",
-            "--to",
-            "208170",
-            "--step",
-            "100000",
-        ],
-        &["rail.detent_force_n"],
+    // Valid for the schema, but the physics rejects it part-way through the grid: the sweep
+    // goes on, and lists the point as failed with the key at fault (issue 22 item 4).
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("d.json");
+    let (code, out, err) = sweep(&[
+        "--param",
+        "rail.detent_force_n",
+        "--from",
+        "8170",
+        "--to",
+        "208170",
+        "--step",
+        "100000",
+        "--out",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), 2, "{v}");
+    let failed = v["failed"].as_array().unwrap();
+    assert_eq!(failed.len(), 1, "{v}");
+    assert_eq!(failed[0]["value"], 208170.0);
+    assert!(
+        failed[0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("rail.detent_force_n"),
+        "{v}"
     );
 }
 
@@ -484,4 +502,53 @@ fn sigterm_stops_a_sweep_within_a_second_with_the_points_done() {
     assert_eq!(v["interrupted"], Value::Bool(true));
     let n = v["points"].as_array().unwrap().len();
     assert!(n > 0 && n < 9801, "{n} points");
+}
+
+/// Issue 22 item 4: a sweep goes on past a point it cannot fly (the launcher too soft to carry
+/// the rocket's weight), listing it as failed with why, and marks a point whose launcher sags
+/// more than 50 mrad under the weight; the JSON and CSV carry the sag of every point.
+#[test]
+fn a_sweep_marks_failed_and_soft_points_and_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, csv) = (dir.path().join("s.json"), dir.path().join("s.csv"));
+    let (code, out, err) = sweep(&[
+        "--param",
+        FREQ,
+        "--from",
+        "0.1",
+        "--to",
+        "5.3",
+        "--step",
+        "1.2",
+        "--set",
+        "launcher.inertia_kgm2=40",
+        "--out",
+        json.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let failed = v["failed"].as_array().unwrap();
+    assert!(!failed.is_empty(), "{v}");
+    assert_eq!(failed[0]["value"], 0.1);
+    assert!(
+        failed[0]["reason"].as_str().unwrap().contains("too soft"),
+        "{v}"
+    );
+    let points = v["points"].as_array().unwrap();
+    assert_eq!(points.len() + failed.len(), 5, "{v}");
+    let sags: Vec<f64> = points
+        .iter()
+        .map(|p| p["static_sag_rad"].as_f64().unwrap())
+        .collect();
+    // Softer is saggier: the sag falls as the frequency rises; the 1.3 Hz point is soft.
+    assert!(sags.windows(2).all(|w| w[1] < w[0]), "{sags:?}");
+    assert!(sags[0] > 0.05, "{sags:?}");
+    assert!(out.contains("soft*") && out.contains("failed: "), "{out}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.lines().next().unwrap().ends_with("static_sag_rad"),
+        "{text}"
+    );
 }

@@ -43,6 +43,17 @@ pub struct DeviationPoint {
     pub rms: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rigid_rms: Option<f64>,
+    /// The launcher's static sag under the rockets' weight at ignition, rad
+    /// ([`Simulator::static_sag_rad`]; above [`crate::sim::SAG_WARNING_RAD`] the point is
+    /// marked).
+    pub static_sag_rad: f64,
+}
+
+/// A grid point that could not be flown (the sweep goes on without it).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FailedPoint {
+    pub value: f64,
+    pub reason: String,
 }
 
 /// A sweep of one round's deviation.
@@ -54,6 +65,9 @@ pub struct DeviationSweep {
     /// Rigid-launcher deviation of the unswept problem.
     pub rigid: Deviation,
     pub points: Vec<DeviationPoint>,
+    /// The grid points that could not be flown, with why.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub failed: Vec<FailedPoint>,
     /// Stopped by Ctrl-C: the points are those finished (present only when true).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub interrupted: bool,
@@ -67,6 +81,8 @@ pub struct PatternPoint {
     pub modes_loaded_hz: Vec<f64>,
     /// The selected measure over the same of the rigid launcher (unswept).
     pub ratio: f64,
+    /// The launcher's static sag under the rockets' weight at ignition, rad.
+    pub static_sag_rad: f64,
 }
 
 /// A sweep of a pattern of rounds.
@@ -76,6 +92,9 @@ pub struct PatternSweep {
     pub param: String,
     pub measure: PatternMeasure,
     pub points: Vec<PatternPoint>,
+    /// The grid points that could not be flown, with why.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub failed: Vec<FailedPoint>,
     /// The rigid launcher's statistics (the report's "rocket only" reference).
     pub rigid: PatternStats,
     /// Stopped by Ctrl-C: the points are those finished (present only when true).
@@ -249,6 +268,38 @@ fn point_error(param: &str, value: f64) -> impl Fn(AnalysisError) -> AnalysisErr
     }
 }
 
+/// The flown points, the failed ones (value and reason) and whether the sweep was stopped;
+/// the first point's error when no point could be flown (a sweep with nothing to show is the
+/// input's fault or the numerics', and exits so).
+fn split_points<P>(
+    values: &[f64],
+    results: Vec<Result<Option<P>, AnalysisError>>,
+    stop: &AtomicBool,
+) -> Result<(Vec<P>, Vec<FailedPoint>, bool), AnalysisError> {
+    let mut interrupted = stop.load(Ordering::Relaxed);
+    let (mut points, mut failed, mut first_error) = (Vec::new(), Vec::new(), None);
+    for (&value, r) in values.iter().zip(results) {
+        match r {
+            Ok(Some(p)) => points.push(p),
+            Ok(None) => interrupted = true,
+            Err(e) => {
+                failed.push(FailedPoint {
+                    value,
+                    reason: match &e {
+                        AnalysisError::Point { source, .. } => source.to_string(),
+                        other => other.to_string(),
+                    },
+                });
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    match first_error {
+        Some(e) if points.is_empty() && !interrupted => Err(e),
+        _ => Ok((points, failed, interrupted)),
+    }
+}
+
 fn deviation_sweep(
     base: &Simulator,
     param: &str,
@@ -311,6 +362,7 @@ fn deviation_sweep(
             // The rail is solved on the nominal rocket and rigid launcher: reused when the
             // swept key does not touch either (e.g. a launcher frequency).
             let sim = base.variant(scenario.clone()).map_err(|e| fail(e.into()))?;
+            let static_sag_rad = sim.static_sag_rad().map_err(|e| fail(e.into()))?;
             let compliant = deviation(&sim).map_err(|e| fail(e.into()))?;
             let (rigid, rigid_rms) = if scenario.rigid() == base_rigid_scenario {
                 (base_rigid, base_rigid_rms)
@@ -343,17 +395,18 @@ fn deviation_sweep(
                 rigid,
                 rms: point_rms,
                 rigid_rms,
+                static_sag_rad,
             }))
         })
-        .collect::<Result<Vec<_>, AnalysisError>>()?;
-    let interrupted = stop.load(Ordering::Relaxed) || points.iter().any(Option::is_none);
-    let points: Vec<DeviationPoint> = points.into_iter().flatten().collect();
+        .collect::<Vec<Result<Option<_>, AnalysisError>>>();
+    let (points, failed, interrupted) = split_points(values, points, stop)?;
     Ok(DeviationSweep {
         param: param.to_string(),
         measure,
         robust: settings.robust,
         rigid: base_rigid,
         points,
+        failed,
         interrupted,
     })
 }
@@ -379,6 +432,7 @@ fn pattern_sweep(
             }
             let fail = point_error(param, value);
             let sim = base.variant(scenario.clone()).map_err(|e| fail(e.into()))?;
+            let static_sag_rad = sim.static_sag_rad().map_err(|e| fail(e.into()))?;
             let r = fire(name, &sim).map_err(|e| fail(e.into()))?;
             progress();
             let ratio = match (measure.value(&r.stats), rigid_value) {
@@ -398,16 +452,17 @@ fn pattern_sweep(
                 stats: r.stats,
                 modes_loaded_hz: r.modes_loaded_hz,
                 ratio,
+                static_sag_rad,
             }))
         })
-        .collect::<Result<Vec<_>, AnalysisError>>()?;
-    let interrupted = stop.load(Ordering::Relaxed) || points.iter().any(Option::is_none);
-    let points: Vec<PatternPoint> = points.into_iter().flatten().collect();
+        .collect::<Vec<Result<Option<_>, AnalysisError>>>();
+    let (points, failed, interrupted) = split_points(values, points, stop)?;
     Ok(PatternSweep {
         problem: name.to_string(),
         param: param.to_string(),
         measure,
         points,
+        failed,
         rigid,
         interrupted,
     })

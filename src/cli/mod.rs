@@ -422,6 +422,22 @@ pub fn warn_run(message: String) {
     }
 }
 
+/// Warn (stderr and the run's JSON) when `sim`'s launcher sags more than
+/// [`crate::sim::SAG_WARNING_RAD`] under the rockets' weight at ignition; `what` names the
+/// design ("the problem", "the optimum").
+pub fn warn_sag(sim: &crate::sim::Simulator, what: &str) {
+    if let Ok(sag) = sim.static_sag_rad() {
+        if sag > crate::sim::SAG_WARNING_RAD {
+            warn_run(format!(
+                "{what}'s launcher sags {:.0} mrad ({:.1}°) under the rockets' weight at ignition, more than {:.0} mrad: the rocket starts visibly off its laid elevation and the launcher's linear, small-angle model is stretched — a stiffer launcher (launcher.frequency_hz, launcher.inertia_kgm2) or a laying correction is needed",
+                1e3 * sag,
+                sag.to_degrees(),
+                1e3 * crate::sim::SAG_WARNING_RAD
+            ));
+        }
+    }
+}
+
 /// The warnings a run's JSON outputs carry (`"warnings": [...]`): the problem's doubtful-but-legal
 /// input, then the run's own warnings so far — the same lines stderr shows.
 pub fn warnings_of(study: &Study) -> Vec<String> {

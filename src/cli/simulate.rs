@@ -38,6 +38,7 @@ pub fn run(
         )),
         _ => Failure::from(e),
     })?;
+    super::warn_sag(&sim, "the problem");
     let name = study.name();
     let view = if sim.scenario().rounds.total() == 1 {
         let record = json.is_some() || csv.is_some();

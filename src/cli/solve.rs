@@ -65,6 +65,11 @@ pub fn run(
         ),
     };
     let report = solve(&objective, &progress, &stop, true)?;
+    if !report.result.interrupted {
+        if let Ok(sim) = objective.simulator_at(&report.result.best.x) {
+            super::warn_sag(&sim, "the optimum");
+        }
+    }
     progress.progress.finish_and_clear();
     let result = &report.result;
 

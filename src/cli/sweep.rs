@@ -9,9 +9,10 @@ use super::{load, warnings_of, write_outputs, Failure};
 use crate::analysis::direction::Robust;
 use crate::analysis::measure::{Dispersion, UnknownName};
 use crate::analysis::sweep::{
-    grid, sweep_until, DeviationSweep, PatternSweep, Sweep, SweepSettings,
+    grid, sweep_until, DeviationSweep, FailedPoint, PatternSweep, Sweep, SweepSettings,
 };
 use crate::report::sweep as out;
+use crate::sim::SAG_WARNING_RAD;
 
 pub struct Args<'a> {
     pub problem: &'a Path,
@@ -163,18 +164,50 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
             _ => String::new(),
         };
         println!(
-            "  {:>12.5} {:>+13.4e} {:>+13.4e} {:>+10.3} {:>+10.3}{extra} {:>8}",
+            "  {:>12.5} {:>+13.4e} {:>+13.4e} {:>+10.3} {:>+10.3}{extra} {:>8}{}",
             p.value,
             p.d_psi_w_rad,
             p.d_gamma_rad,
             p.d_y_m,
             p.d_z_m,
-            ratio_text(p.ratio)
+            ratio_text(p.ratio),
+            sag_mark(p.static_sag_rad)
         );
     }
+    print_failed_and_soft(
+        &s.failed,
+        s.points.iter().map(|p| (p.value, p.static_sag_rad)),
+    );
     print_bands(sweep);
     if s.measure == crate::analysis::measure::Measure::PsiW && s.robust == Robust::None {
         println!("  (psi_w for the file's imperfection direction is Cochran's single-plane Fig. 16 reading; --measure angular --robust shortcut is the direction-robust combined measure solve optimises by default)");
+    }
+}
+
+/// The mark of a point whose launcher sags more than [`SAG_WARNING_RAD`] under the rockets'
+/// weight.
+fn sag_mark(sag_rad: f64) -> &'static str {
+    if sag_rad > SAG_WARNING_RAD {
+        "  soft*"
+    } else {
+        ""
+    }
+}
+
+/// The points that could not be flown, and the note on the soft ones (marked "soft*").
+fn print_failed_and_soft(failed: &[FailedPoint], sags: impl Iterator<Item = (f64, f64)>) {
+    for f in failed {
+        println!("  {:>12.5} failed: {}", f.value, f.reason);
+    }
+    let soft: Vec<(f64, f64)> = sags.filter(|(_, s)| *s > SAG_WARNING_RAD).collect();
+    if let Some((_, worst)) = soft.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        println!(
+            "  soft*: {} point(s) sag more than {:.0} mrad under the rockets' weight at ignition (up to {:.0} mrad, {:.1}°): the rocket starts visibly off its laid elevation and the launcher's linear, small-angle model is stretched; a stiffer launcher (frequency, inertia) or a laying correction is needed",
+            soft.len(),
+            1e3 * SAG_WARNING_RAD,
+            1e3 * worst,
+            worst.to_degrees()
+        );
     }
 }
 
@@ -221,15 +254,20 @@ fn print_pattern(s: &PatternSweep) {
     for p in &s.points {
         let m = &p.stats.measured;
         println!(
-            "  {:>12.4} {:>9.3} {:>9.3} {:>10.2} {:>10.2} {:>8}",
+            "  {:>12.4} {:>9.3} {:>9.3} {:>10.2} {:>10.2} {:>8}{}",
             p.value,
             mrad(m.theta.spread),
             mrad(m.psi.spread),
             mrad(m.theta_rate.spread),
             mrad(m.psi_rate.spread),
-            ratio_text(p.ratio)
+            ratio_text(p.ratio),
+            sag_mark(p.static_sag_rad)
         );
     }
+    print_failed_and_soft(
+        &s.failed,
+        s.points.iter().map(|p| (p.value, p.static_sag_rad)),
+    );
     let m = &s.rigid.measured;
     println!(
         "  {:>12} {:>9.3} {:>9.3} {:>10.2} {:>10.2}",

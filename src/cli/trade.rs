@@ -169,6 +169,13 @@ fn print_summary(name: &str, t: &Trade, au: AngleUnit) {
         "  favourable (ratio < 1): {favourable} of {} designs; failed: {failed}",
         t.points.len()
     );
+    if t.soft() > 0 {
+        println!(
+            "  soft: {} designs sag more than {:.0} mrad under the rockets' weight at ignition (marked soft* on the Pareto fronts of trade.md; static_sag_rad in trade.csv)",
+            t.soft(),
+            1e3 * crate::sim::SAG_WARNING_RAD
+        );
+    }
     if let Some(b) = t.best {
         let p = &t.points[b];
         println!(

@@ -37,6 +37,7 @@ fn deviation_csv(s: &DeviationSweep) -> Result<String, ReportError> {
         header.push("d_range_m".into());
         header.push("d_deflection_m".into());
     }
+    header.push("static_sag_rad".into());
     w.write_record(&header)?;
     for p in &s.points {
         let mut row: Vec<String> = [
@@ -63,6 +64,7 @@ fn deviation_csv(s: &DeviationSweep) -> Result<String, ReportError> {
                     .unwrap_or_default(),
             );
         }
+        row.push(format!("{:e}", p.static_sag_rad));
         w.write_record(&row)?;
     }
     csv_text(w)
@@ -77,6 +79,7 @@ fn pattern_csv(s: &PatternSweep) -> Result<String, ReportError> {
         "theta_rate_spread_radps",
         "psi_rate_spread_radps",
         "ratio",
+        "static_sag_rad",
     ])?;
     for p in &s.points {
         let m = &p.stats.measured;
@@ -87,6 +90,7 @@ fn pattern_csv(s: &PatternSweep) -> Result<String, ReportError> {
             m.theta_rate.spread.to_string(),
             m.psi_rate.spread.to_string(),
             p.ratio.to_string(),
+            p.static_sag_rad.to_string(),
         ])?;
     }
     csv_text(w)

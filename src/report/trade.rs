@@ -62,6 +62,7 @@ pub fn to_csv(t: &Trade) -> Result<String, ReportError> {
             "stiffness_nm_per_rad",
             "lowest_mode_loaded_hz",
             "lowest_mode_empty_hz",
+            "static_sag_rad",
         ]
         .map(String::from),
     );
@@ -99,6 +100,7 @@ pub fn to_csv(t: &Trade) -> Result<String, ReportError> {
         row.push(num(p.stiffness_nm_per_rad));
         row.push(num(p.lowest_mode_loaded_hz));
         row.push(num(p.lowest_mode_empty_hz));
+        row.push(num(p.static_sag_rad));
         for k in 0..t.constraint_names.len() {
             row.push(num(p.constraints.get(k).copied()));
         }
@@ -590,13 +592,27 @@ pub fn markdown(t: &Trade, command: &str, au: AngleUnit) -> String {
                     q * au.per_rad()
                 }
             });
+            let soft = p
+                .static_sag_rad
+                .is_some_and(|g| g > crate::sim::SAG_WARNING_RAD);
             s.push_str(&format!(
-                "| {} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {}{} |\n",
                 sig(p.x, 4),
                 sig(p.y, 4),
                 v(p.measure),
                 r(p.ratio),
-                q.map_or("—".into(), |q| sig(q, 4))
+                q.map_or("—".into(), |q| sig(q, 4)),
+                if soft { " (soft*)" } else { "" }
+            ));
+        }
+        if front.iter().any(|&i| {
+            t.points[i]
+                .static_sag_rad
+                .is_some_and(|g| g > crate::sim::SAG_WARNING_RAD)
+        }) {
+            s.push_str(&format!(
+                "\n(soft*): the launcher sags more than {:.0} mrad under the rockets' weight at ignition — the rocket starts visibly off its laid elevation and the launcher's linear, small-angle model is stretched; read such a design as a warning, not an answer.\n",
+                1e3 * crate::sim::SAG_WARNING_RAD
             ));
         }
     }

@@ -27,7 +27,7 @@ pub use record::{
     Attitude, ContactExtremes, EogState, EogSummary, PointSummary, RailSummary, Sample, Summary,
     Trajectory,
 };
-pub use simulator::Simulator;
+pub use simulator::{Simulator, SAG_WARNING_RAD};
 
 /// The phases of one round (docs/design.md §1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -11,10 +11,18 @@ use super::impingement::Exhaust;
 use super::rail::ResolvedRail;
 use super::tvc::TvcLaw;
 use super::{Phase, SimError};
-use crate::model::launcher::Property;
+use crate::model::launcher::{JointKind, Property};
 use crate::model::rocket::Rocket;
 use crate::model::scenario::Scenario;
 use crate::numerics::{IntegratorSettings, Method, Tolerances};
+
+/// A static sag under the rockets' weight above this (50 mrad, 2.9°) draws a warning: the
+/// launcher then points the rocket visibly off its laid elevation before it moves (the laying
+/// would have to correct it), and the joints' linear springs and the small-angle reading of the
+/// launcher's motion (Cochran 1980 App. B's linearised launcher) are stretched. Real launchers
+/// of this class sag a few mrad (the bundled problems: at most 7.7 mrad, the 1977 vehicle
+/// launcher; `tests/invariants.rs`).
+pub const SAG_WARNING_RAD: f64 = 0.05;
 
 /// A scenario ready to fly.
 #[derive(Clone, Debug)]
@@ -264,6 +272,25 @@ impl Simulator {
         self.contact_run(chain, rocket, &[])
             .dynamics(Phase::Detent, false)
             .static_equilibrium(y)
+    }
+
+    /// The launcher's static sag under the rockets' weight at ignition, rad: the largest
+    /// rotation of a free revolute launcher joint in the static equilibrium with the first round
+    /// on its rail (thrust off), whether or not the scenario starts from it. The linear springs
+    /// and the laid aim are read as small-angle quantities; [`SAG_WARNING_RAD`] is where that
+    /// reading becomes doubtful.
+    pub fn static_sag_rad(&self) -> Result<f64, SimError> {
+        let chain = self.first_chain();
+        let y = self
+            .contact_run(&chain, &self.scenario.rocket, &[])
+            .dynamics(Phase::Detent, false)
+            .static_equilibrium(ChainState::zeros())?;
+        Ok(chain.joints[..chain.screw]
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.free && j.kind == JointKind::Revolute)
+            .map(|(i, _)| y[i].abs())
+            .fold(0.0, f64::max))
     }
 
     /// Speed of the first round's rocket at its last contact, from its initial state.

@@ -55,6 +55,10 @@ pub struct BuildSheet {
     /// imperfection turned to every direction (one round), for sizing stops and dampers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub envelope: Option<Envelope>,
+    /// The launcher's static sag under the rockets' weight at ignition, rad
+    /// ([`crate::sim::Simulator::static_sag_rad`]; `None` when it cannot be solved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_sag_rad: Option<f64>,
 }
 
 /// The worst case over the imperfection direction (the file's imperfection turned by β).
@@ -123,6 +127,7 @@ impl BuildSheet {
             pivot_to_cg_m,
             firing_interval_s: (s.rounds.total() > 1).then_some(s.rounds.interval_s),
             envelope: None,
+            static_sag_rad: sim.static_sag_rad().ok(),
         })
     }
 
@@ -206,6 +211,21 @@ impl BuildSheet {
         ));
         if let Some(t) = self.firing_interval_s {
             rows.push(("firing interval".into(), format!("{} s", g(t))));
+        }
+        if let Some(sag) = self.static_sag_rad {
+            rows.push((
+                "static sag under the rockets' weight".into(),
+                format!(
+                    "{} {} (set the laying for it{})",
+                    g(au.per_rad() * sag),
+                    au.label(),
+                    if sag > crate::sim::SAG_WARNING_RAD {
+                        "; above the 50 mrad of a small-angle launcher: stiffen it"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
         }
         if let Some(e) = &self.envelope {
             rows.push((

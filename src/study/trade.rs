@@ -67,6 +67,10 @@ pub struct TradePoint {
     pub lowest_mode_loaded_hz: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lowest_mode_empty_hz: Option<f64>,
+    /// The launcher's static sag under the rockets' weight at ignition, rad (a design above
+    /// [`crate::sim::SAG_WARNING_RAD`] is marked soft in the report).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_sag_rad: Option<f64>,
     /// Constraint values g ≤ 0 (relative to their limits), in `Trade::constraint_names` order.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub constraints: Vec<f64>,
@@ -112,6 +116,18 @@ impl Trade {
     /// Designs that could not be evaluated.
     pub fn failed(&self) -> usize {
         self.points.iter().filter(|p| p.failure.is_some()).count()
+    }
+
+    /// Designs whose launcher sags more than [`crate::sim::SAG_WARNING_RAD`] under the rockets'
+    /// weight.
+    pub fn soft(&self) -> usize {
+        self.points
+            .iter()
+            .filter(|p| {
+                p.static_sag_rad
+                    .is_some_and(|s| s > crate::sim::SAG_WARNING_RAD)
+            })
+            .count()
     }
 
     /// Designs better than the reference (ratio < 1).
@@ -341,6 +357,7 @@ fn failed(x: f64, y: f64, why: String) -> TradePoint {
         stiffness_nm_per_rad: None,
         lowest_mode_loaded_hz: None,
         lowest_mode_empty_hz: None,
+        static_sag_rad: None,
         constraints: Vec::new(),
         feasible: false,
         failure: Some(why),
@@ -388,6 +405,7 @@ fn point(objective: &ScenarioObjective, x: f64, y: f64, measures: &[Measure]) ->
         }),
         lowest_mode_loaded_hz: sheet.as_ref().and_then(|s| lowest(&s.modes_loaded_hz)),
         lowest_mode_empty_hz: sheet.as_ref().and_then(|s| lowest(&s.modes_empty_hz)),
+        static_sag_rad: sheet.as_ref().and_then(|s| s.static_sag_rad),
         feasible: e.constraints.iter().all(|&g| g <= INFEASIBLE),
         constraints: e.constraints,
         failure: None,
