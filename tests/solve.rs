@@ -643,3 +643,73 @@ fn band_ends_are_bisected_to_half_a_percent_of_the_range() {
         "the test needs band ends inside the range: {vr:?}"
     );
 }
+
+/// Issue 22 item 5: every build-sheet line carries the unit its JSON field names, on every
+/// bundled problem with a `[design]` section (the sheet of the problem as written: the same
+/// code as the optimum's). A property's JSON unit maps to the printed one ("kgm2" → "kg·m²",
+/// "hz" → "Hz"); a unit without a printed form fails the test.
+#[test]
+fn every_build_sheet_line_has_its_json_unit() {
+    use launchopt::problem::AngleUnit;
+    use launchopt::sim::Simulator;
+    use launchopt::study::buildsheet::BuildSheet;
+    let printed = |json_unit: &str| match json_unit {
+        "kgm2" => "kg·m²",
+        "hz" => "Hz",
+        "m" => "m",
+        "rad" => "rad",
+        other => panic!("a launcher property unit without a printed form: {other}"),
+    };
+    let mut checked = 0;
+    for entry in std::fs::read_dir("problems").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let d = launchopt::problem::ProblemDoc::load(&path).unwrap();
+        let Ok(problem) = d.validate() else { continue };
+        if problem.design.is_none() {
+            continue;
+        }
+        let sim = Simulator::new(problem.scenario).unwrap();
+        let sheet = BuildSheet::of(&sim, d.get("launcher.pivot_to_cg_m")).unwrap();
+        let json = serde_json::to_value(&sheet).unwrap();
+        let rows = sheet.rows(AngleUnit::Mrad);
+        let row = |label: &str| {
+            rows.iter()
+                .find(|(l, _)| l == label)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_else(|| panic!("{}: no line {label:?} in {rows:?}", path.display()))
+        };
+        for (which, key) in [("loaded", "inertia_loaded"), ("empty", "inertia_empty")] {
+            for p in json[key].as_array().unwrap() {
+                let name = p["name"].as_str().unwrap().replace('_', " ");
+                let unit = printed(p["unit"].as_str().unwrap());
+                let line = row(&format!("{name} ({which})"));
+                assert!(
+                    line.ends_with(unit),
+                    "{}: {name}: {line} vs {unit}",
+                    path.display()
+                );
+                checked += 1;
+            }
+        }
+        for j in json["joints"].as_array().unwrap() {
+            let axis = j["name"]
+                .as_str()
+                .unwrap()
+                .trim_start_matches("launcher_")
+                .replace('_', " ");
+            assert!(row(&format!("{axis} spring K")).contains(" N·m/rad"));
+            assert!(row(&format!("{axis} damper C")).ends_with(" N·m·s/rad"));
+            checked += 1;
+        }
+        for which in ["loaded", "empty"] {
+            assert!(row(&format!("natural frequencies, {which}")).ends_with(" Hz"));
+        }
+        if json.get("static_sag_rad").is_some() {
+            assert!(row("static sag under the rockets' weight").contains(" mrad"));
+        }
+    }
+    assert!(checked > 10, "{checked} lines checked");
+}
