@@ -601,3 +601,24 @@ fn static_sag_is_small_on_every_bundled_problem_and_warned_when_large() {
     let json = std::fs::read_to_string(dir.path().join("s.json")).unwrap();
     assert!(json.contains("sags 708 mrad"), "{json}");
 }
+
+/// Issue 22 item 11: `linearize` on a rocket with no imperfection (its deviations are all zero)
+/// says why in words instead of printing bare zeros.
+#[test]
+fn linearize_without_an_imperfection_says_so() {
+    let out = assert_cmd::Command::cargo_bin("launchopt")
+        .unwrap()
+        .args(["linearize", "problems/cochran1980_montecarlo.toml"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("every deviation is zero"), "{text}");
+    let out = assert_cmd::Command::cargo_bin("launchopt")
+        .unwrap()
+        .args(["linearize", "problems/cochran1980_nontipoff.toml"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("every deviation is zero"), "{text}");
+}

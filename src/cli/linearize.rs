@@ -70,6 +70,12 @@ pub fn run(problem: &Path, json: Option<&Path>, sets: &[String]) -> Result<(), F
             ex.simulated[i]
         );
     }
+    let all_zero = |v: &[f64]| v.iter().all(|x| *x == 0.0);
+    if all_zero(&ex.rigid) && all_zero(&ex.simulated) && all_zero(&ex.eog_change) {
+        println!(
+            "  (every deviation is zero: this rocket flies exactly as its nominal twin, so there is nothing for the launcher to move — give the rocket an imperfection in [imperfections] to see the split; the map above does not depend on it)"
+        );
+    }
     if let Some(path) = json {
         println!("wrote {}", path.display());
     }

@@ -236,10 +236,17 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar
     }
     let f = &s.flight;
     match &f.apogee {
-        Some(a) => println!(
+        Some(a) if a.altitude_m >= f.max_altitude_m => println!(
             "  apogee                t = {:.4} s   altitude {} m",
             a.t_s,
             no_negative_zero(format!("{:.3}", a.altitude_m))
+        ),
+        Some(a) => println!(
+            "  highest point         t = {:.4} s   altitude {} m (the start of free flight; its highest top after it, {} m at t = {:.4} s, is lower)",
+            f.max_altitude_t_s,
+            no_negative_zero(format!("{:.3}", f.max_altitude_m)),
+            no_negative_zero(format!("{:.3}", a.altitude_m)),
+            a.t_s
         ),
         None => println!(
             "  no apogee in free flight; highest point {:.2} m at t = {:.4} s",

@@ -111,10 +111,11 @@ pub struct ImpactSummary {
     pub angle_rad: f64,
 }
 
-/// Extremes of the free flight, from the integrator's accepted steps. The apogee is located
-/// between the two steps where the vertical velocity changes sign, on the cubic Hermite
-/// interpolant of the height and its rate (fourth-order accurate in the step); absent when the
-/// rocket never stops climbing (or never climbs) in free flight.
+/// Extremes of the free flight, from the integrator's accepted steps. The apogee is the highest
+/// top of the height, each located between the two steps where the vertical velocity changes
+/// sign, on the cubic Hermite interpolant of the height and its rate (fourth-order accurate in
+/// the step); absent when the rocket never stops climbing (or never climbs) in free flight. The
+/// highest point (`max_altitude_m`) may be the start of free flight, above every top.
 #[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
 pub struct FlightExtremes {
     /// Highest point above the ground plane over the free flight (its start when the rocket
@@ -426,8 +427,14 @@ impl Recorder {
                 if h > f.max_altitude_m {
                     (f.max_altitude_m, f.max_altitude_t_s) = (h, t);
                 }
-                if d0 > 0.0 && climb <= 0.0 && f.apogee.is_none() {
-                    let (ta, ha) = hermite_top(t0, h0, d0, t, h, climb);
+                // Every local top of the height; the apogee is the highest (a rocket fired
+                // level can dip and then lift to a small local top below its start).
+                let (ta, ha) = if d0 > 0.0 && climb <= 0.0 {
+                    hermite_top(t0, h0, d0, t, h, climb)
+                } else {
+                    (t, f64::NEG_INFINITY)
+                };
+                if ha > f.apogee.map_or(f64::NEG_INFINITY, |a| a.altitude_m) {
                     f.apogee = Some(Apogee {
                         t_s: ta,
                         altitude_m: ha,
@@ -618,5 +625,52 @@ mod air_and_apogee_tests {
             assert!((t - ta).abs() < 1e-9, "{t0}..{t1}: {t}");
             assert!((top - ha).abs() < 1e-7, "{t0}..{t1}: {top}");
         }
+    }
+
+    /// Issue 22 item 11: the apogee is the highest top of the height, not the first, and a
+    /// flight that starts above every top keeps its start as the highest point (a level shot
+    /// dips, then lifts to a small top below its start).
+    #[test]
+    fn the_apogee_is_the_highest_top_and_the_start_can_be_higher() {
+        let at = |h: f64| AirData {
+            alpha_total_rad: 0.0,
+            mach: 0.5,
+            dynamic_pressure_pa: 1.0,
+            altitude_m: h,
+        };
+        // Heights and climb rates at accepted steps: a small top near 1.0 m, a dip, a higher
+        // top near 5.0 m, then down.
+        let mut r = Recorder::new(false);
+        for (t, h, d) in [
+            (0.0, 0.0, 2.0),
+            (0.5, 1.0, 0.0 - 1e-3),
+            (1.0, 0.5, -1.0),
+            (1.5, 0.0, 4.0),
+            (2.0, 4.9, 1.0),
+            (2.5, 4.9, -1.0),
+            (3.0, 3.0, -5.0),
+        ] {
+            r.track(t, &at(h), 100.0, d);
+        }
+        let a = r.flight.apogee.unwrap();
+        assert!(a.altitude_m > 4.9 && (2.0..2.5).contains(&a.t_s), "{a:?}");
+        assert_eq!(r.flight.max_altitude_m, a.altitude_m);
+        // Level, then down, then a small top below the start.
+        let mut r = Recorder::new(false);
+        for (t, h, d) in [
+            (0.0, 0.0, -0.1),
+            (0.5, -0.3, -0.5),
+            (1.0, -0.4, 0.2),
+            (1.5, -0.34, -0.1),
+            (2.0, -1.0, -2.0),
+        ] {
+            r.track(t, &at(h), 100.0, d);
+        }
+        let a = r.flight.apogee.unwrap();
+        assert!(a.altitude_m < 0.0, "{a:?}");
+        assert_eq!(
+            (r.flight.max_altitude_m, r.flight.max_altitude_t_s),
+            (0.0, 0.0)
+        );
     }
 }
