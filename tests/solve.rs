@@ -713,3 +713,39 @@ fn every_build_sheet_line_has_its_json_unit() {
     }
     assert!(checked > 10, "{checked} lines checked");
 }
+
+/// Issue 22 item 1: a limit the user sets holds for the hardware the build sheet sizes. With a
+/// launcher-deflection limit, every design's constraint is evaluated on the build sheet's
+/// worst case (the imperfection turned to each of 12 directions and the nominal rocket): at the
+/// optimum the constrained deflection is the build sheet's, bit for bit, and it is within the
+/// limit. Before, the 4.08 Hz optimum passed a 13.5 mrad limit at 12.9 mrad while its build
+/// sheet said 14.95 mrad.
+#[test]
+fn constraints_hold_on_the_build_sheets_worst_case() {
+    use launchopt::optimize::DesignObjective;
+    let mut d = doc("problems/cochran1980_solve_frequency.toml");
+    d.set_value(
+        "design.constraints.max_launcher_deflection_rad",
+        toml::Value::Float(0.0135),
+    )
+    .unwrap();
+    let obj = objective_of(d).unwrap();
+    let report =
+        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), false).unwrap();
+    let best = &report.result.best;
+    let derived = best.details.derived.unwrap();
+    let envelope = report.build_sheet.unwrap().envelope.unwrap();
+    assert_eq!(
+        derived.max_launcher_deflection_rad.to_bits(),
+        envelope.max_launcher_deflection_rad.to_bits(),
+        "{derived:?} vs {envelope:?}"
+    );
+    assert!(derived.max_launcher_deflection_rad <= 0.0135, "{derived:?}");
+    assert!(best.constraints[0] <= 0.0, "{:?}", best.constraints);
+    // The unconstrained optimum (4.08 Hz) sizes the stops above the limit: it is excluded.
+    let at = obj
+        .evaluate(&[4.0828])
+        .map(|e| e.details.derived.unwrap().max_launcher_deflection_rad)
+        .unwrap();
+    assert!(at > 0.0135, "{at}");
+}

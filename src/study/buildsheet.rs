@@ -12,7 +12,7 @@ use serde::Serialize;
 use crate::analysis::direction::rotated;
 use crate::model::launcher::Property;
 use crate::problem::AngleUnit;
-use crate::sim::{SimError, Simulator};
+use crate::sim::{SimError, Simulator, Summary};
 
 /// Significant figures the build sheet is printed with (the JSON keeps every digit).
 pub const SIGNIFICANT_FIGURES: usize = 4;
@@ -76,23 +76,32 @@ pub const ENVELOPE_DIRECTIONS: usize = 12;
 /// Fly the design with its imperfection turned through `n` directions (and the nominal rocket)
 /// and keep the largest launcher deflection and rate while the rocket is on it.
 pub fn envelope(sim: &Simulator, n: usize) -> Result<Envelope, SimError> {
-    let base = sim.scenario().rocket.imperfection;
     let mut e = Envelope {
         max_launcher_deflection_rad: 0.0,
         max_launcher_rate_radps: 0.0,
         directions: n,
     };
-    let mut take = |c: crate::sim::ContactExtremes| {
+    for f in envelope_flights(sim, n)? {
+        let c = f.contact;
         e.max_launcher_deflection_rad = e.max_launcher_deflection_rad.max(c.max_launcher_angle_rad);
         e.max_launcher_rate_radps = e.max_launcher_rate_radps.max(c.max_launcher_rate_radps);
-    };
-    take(sim.nominal().run(false)?.summary.contact);
+    }
+    Ok(e)
+}
+
+/// The flights of [`envelope`]: the nominal rocket, then the imperfection turned to each of `n`
+/// directions (k·2π/n, k = 0 … n − 1). The design constraints on single-flight quantities are
+/// evaluated on these flights too, so that a limit the user sets holds for the hardware the
+/// build sheet sizes.
+pub fn envelope_flights(sim: &Simulator, n: usize) -> Result<Vec<Summary>, SimError> {
+    let base = sim.scenario().rocket.imperfection;
+    let mut out = vec![sim.nominal().run(false)?.summary];
     for k in 0..n {
         let mut s = sim.scenario().clone();
         s.rocket.imperfection = rotated(&base, 2.0 * PI * k as f64 / n as f64);
-        take(sim.with_scenario(s).run(false)?.summary.contact);
+        out.push(sim.with_scenario(s).run(false)?.summary);
     }
-    Ok(e)
+    Ok(out)
 }
 
 impl BuildSheet {

@@ -33,7 +33,10 @@ use crate::problem::{DesignBasis, ProblemDoc};
 use crate::sim::{SimError, Simulator, Summary};
 
 /// Derived quantities of one design: the worst case over the flights its objective flies
-/// (nominal, and the imperfect rocket at β = 0 and, when robust, β = π/2).
+/// (nominal, and the imperfect rocket at β = 0 and, when robust, β = π/2) and, when the design
+/// has constraints, over the build sheet's envelope flights (the imperfection turned to each
+/// of [`super::buildsheet::ENVELOPE_DIRECTIONS`] directions): the constraints hold for the
+/// worst case the stops and dampers are sized for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Derived {
     pub max_launcher_deflection_rad: f64,
@@ -405,7 +408,20 @@ impl ScenarioObjective {
             .simulator_at(&xs)
             .map_err(|e| design_error(&xs, e.kind(), e))?;
         let fail = |e: SimError| design_error(&xs, e.kind(), e);
-        let (measure, deviation, flights) = self.measure_of(&sim, m).map_err(fail)?;
+        let (measure, deviation, mut flights) = self.measure_of(&sim, m).map_err(fail)?;
+        // A single-flight constraint holds for the worst case the build sheet sizes the
+        // hardware for: the imperfection turned to every one of its directions.
+        let c = &self.spec.constraints;
+        if c.max_launcher_deflection_rad.is_some()
+            || c.max_launcher_rate_radps.is_some()
+            || c.min_eog_speed_mps.is_some()
+            || c.max_tipoff_angle_rad.is_some()
+        {
+            flights.extend(
+                super::buildsheet::envelope_flights(&sim, super::buildsheet::ENVELOPE_DIRECTIONS)
+                    .map_err(fail)?,
+            );
+        }
         let worst = |f: &dyn Fn(&Summary) -> f64| flights.iter().map(f).fold(0.0, f64::max);
         let rigid_measure = match self.spec.basis {
             DesignBasis::RigidReference => self.reference.measure,
