@@ -749,3 +749,44 @@ fn constraints_hold_on_the_build_sheets_worst_case() {
         .unwrap();
     assert!(at > 0.0135, "{at}");
 }
+
+/// Issue 22 item 7: at an impact end the "both planes" lines give the misses on the ground —
+/// range and deflection, in metres and as angles — not ΔZ, which is zero there by construction;
+/// the launcher jump's lengths print in fixed decimals (no e-notation for a 1e-11 m zero).
+#[test]
+fn an_impact_end_shows_the_range_and_deflection_misses() {
+    let out = Command::cargo_bin("launchopt")
+        .unwrap()
+        .args([
+            "solve",
+            "problems/cochran1980_solve_frequency.toml",
+            "--set",
+            "end.condition=\"impact\"",
+            "--set",
+            "launch.elevation_deg=45",
+            "--set",
+            "end.max_time_s=300",
+            "--set",
+            "design.samples=4",
+            "--set",
+            "design.local_evaluations=4",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("range miss") && text.contains("deflection miss"),
+        "{text}"
+    );
+    assert!(!text.contains("vertical ΔZ"), "{text}");
+    let jump = text
+        .lines()
+        .find(|l| l.contains("launcher jump"))
+        .expect("the launcher jump line");
+    assert!(!jump.contains("e-"), "{jump}");
+}

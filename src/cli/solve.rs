@@ -253,10 +253,34 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             a(d.d_gamma_rad),
             a(g.d_gamma_rad)
         );
-        println!(
-            "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
-            d.d_y_m, g.d_y_m, d.d_z_m, g.d_z_m
-        );
+        use crate::model::scenario::EndCondition;
+        if matches!(
+            obj.base_scenario().end,
+            EndCondition::Impact | EndCondition::Range { .. }
+        ) {
+            // On the ground plane ΔZ is zero by construction: the misses along and across the
+            // launch azimuth, in metres and as angles seen from the launcher.
+            let r = g.nominal_range_m;
+            let ang = |m: f64| {
+                if r > 0.0 {
+                    format!("{m:+.2} m ({:+.3} {l})", au.per_rad() * m / r)
+                } else {
+                    format!("{m:+.2} m")
+                }
+            };
+            println!(
+                "      range miss {} | {}    deflection miss {} | {}",
+                ang(d.d_range_m),
+                ang(g.d_range_m),
+                ang(d.d_deflection_m),
+                ang(g.d_deflection_m)
+            );
+        } else {
+            println!(
+                "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
+                d.d_y_m, g.d_y_m, d.d_z_m, g.d_z_m
+            );
+        }
     }
     if let Some(o) = &r.best.details.salvo {
         println!("  tube exit at the optimum     spread     σ    (rigid launcher spread)");
@@ -320,11 +344,11 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     if let Some(j) = &report.nominal_jump {
         let a = |x: f64| format!("{:+}", sig(au.per_rad() * x, 4));
         println!(
-            "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; ΔY {} m, ΔZ {} m — a bias the aim corrects, not dispersion",
+            "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; ΔY {:+.3} m, ΔZ {:+.3} m — a bias the aim corrects, not dispersion",
             a(j.d_psi_w_rad),
             a(j.d_gamma_rad),
-            sig(j.d_y_m, 4),
-            sig(j.d_z_m, 4),
+            j.d_y_m + 0.0,
+            j.d_z_m + 0.0,
             l = au.label()
         );
     }
