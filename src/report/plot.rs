@@ -413,3 +413,63 @@ mod tests {
         assert!(text.contains("compliant"));
     }
 }
+
+/// An axis label for a problem key: its words and its unit as a reader writes them, e.g.
+/// `launcher.frequency_hz` → "launcher frequency (Hz)", `launcher.inertia_kgm2` → "launcher
+/// inertia (kg·m²)" (issue 22 item 9: a figure's axis names the quantity and its unit, not the
+/// key). A key without a known unit suffix keeps its words only.
+pub fn key_label(key: &str) -> String {
+    const UNITS: [(&str, &str); 14] = [
+        ("_nms_per_rad", "N·m·s/rad"),
+        ("_nm_per_rad", "N·m/rad"),
+        ("_m_per_rev", "m per revolution"),
+        ("_kgm2", "kg·m²"),
+        ("_radps", "rad/s"),
+        ("_mps", "m/s"),
+        ("_hz", "Hz"),
+        ("_rad", "rad"),
+        ("_deg", "°"),
+        ("_kg", "kg"),
+        ("_m2", "m²"),
+        ("_m", "m"),
+        ("_s", "s"),
+        ("_n", "N"),
+    ];
+    let words = |t: &str| t.replace(['.', '_'], " ");
+    for (suffix, unit) in UNITS {
+        if let Some(stem) = key.strip_suffix(suffix) {
+            return format!("{} ({unit})", words(stem));
+        }
+    }
+    words(key)
+}
+
+#[cfg(test)]
+mod key_label_tests {
+    use super::key_label;
+
+    #[test]
+    fn a_key_reads_as_its_quantity_and_unit() {
+        assert_eq!(
+            key_label("launcher.frequency_hz"),
+            "launcher frequency (Hz)"
+        );
+        assert_eq!(
+            key_label("launcher.inertia_kgm2"),
+            "launcher inertia (kg·m²)"
+        );
+        assert_eq!(
+            key_label("rail.guidance_length_m"),
+            "rail guidance length (m)"
+        );
+        assert_eq!(key_label("salvo.interval_s"), "salvo interval (s)");
+        assert_eq!(
+            key_label("launcher.stiffness_nm_per_rad"),
+            "launcher stiffness (N·m/rad)"
+        );
+        assert_eq!(
+            key_label("launcher.damping_ratio"),
+            "launcher damping ratio"
+        );
+    }
+}

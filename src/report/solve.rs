@@ -330,11 +330,14 @@ pub fn write_all(
     for (i, s) in slices.iter().enumerate() {
         let file = format!("slice_{i}.svg");
         let c = Chart {
-            title: format!("Objective along {} through the optimum", s.key),
-            x_label: s.key.clone(),
+            title: format!(
+                "Ratio to the rigid reference along the {}, through the optimum",
+                super::plot::key_label(&s.key)
+            ),
+            x_label: super::plot::key_label(&s.key),
             y_label: format!("{} / rigid reference", spec.objective.name()),
             series: vec![Series {
-                name: format!("ratio along {}", s.key),
+                name: format!("{} ratio (others at the optimum)", spec.objective.name()),
                 points: s.points.clone(),
             }],
             hlines: vec![("rigid = 1".into(), 1.0)],

@@ -233,14 +233,17 @@ fn edges(v: &[f64]) -> Vec<f64> {
 pub fn heatmap_svg(t: &Trade) -> Result<String, ReportError> {
     let mut buf = String::new();
     {
-        let root =
-            SVGBackend::with_string(&mut buf, (plot::WIDTH, plot::HEIGHT)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut buf, (plot::WIDTH, plot::HEIGHT + KEY_HEIGHT))
+            .into_drawing_area();
         draw_heatmap(&root, t).map_err(|e| ReportError::Plot(format!("trade heat map: {e}")))?;
         root.present()
             .map_err(|e| ReportError::Plot(format!("trade heat map: {e}")))?;
     }
     Ok(buf)
 }
+
+/// The strip under the heat map that holds its key (off the data), px.
+const KEY_HEIGHT: u32 = 50;
 
 type DrawResult =
     Result<(), DrawingAreaErrorKind<<SVGBackend<'static> as DrawingBackend>::ErrorType>>;
@@ -251,6 +254,7 @@ fn draw_heatmap(
 ) -> DrawResult {
     root.fill(&WHITE)?;
     let (main, bar) = root.split_horizontally(plot::WIDTH - 110);
+    let (main, key) = main.split_vertically(plot::HEIGHT);
     let (ex, ey) = (edges(&t.x.values), edges(&t.y.values));
     let (x0, x1) = (ex[0], ex[ex.len() - 1]);
     let (y0, y1) = (ey[0], ey[ey.len() - 1]);
@@ -266,8 +270,8 @@ fn draw_heatmap(
     let (fx, fy) = (tick_format(x0, x1), tick_format(y0, y1));
     ctx.configure_mesh()
         .disable_mesh()
-        .x_desc(t.x.key.as_str())
-        .y_desc(t.y.key.as_str())
+        .x_desc(super::plot::key_label(&t.x.key))
+        .y_desc(super::plot::key_label(&t.y.key))
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .draw()?;
@@ -317,41 +321,60 @@ fn draw_heatmap(
         }
     }
     let outline = BLACK.stroke_width(2);
-    let mut first = true;
-    for s in segments {
-        let drawn = ctx.draw_series(std::iter::once(PathElement::new(s.to_vec(), outline)))?;
-        if first {
-            drawn
-                .label("favourable region (ratio < 1)")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], outline));
-            first = false;
-        }
-    }
+    ctx.draw_series(
+        segments
+            .into_iter()
+            .map(|s| PathElement::new(s.to_vec(), outline)),
+    )?;
     if let Some(b) = t.best {
         let p = &t.points[b];
         ctx.draw_series(std::iter::once(Cross::new(
             (p.x, p.y),
             7,
             BLACK.stroke_width(3),
-        )))?
-        .label(format!(
-            "best design: {} ratio {}",
-            fmt_xy(t, p),
-            p.ratio.map_or("—".into(), |r| sig(r, 3))
-        ))
-        .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
+        )))?;
     }
-    ctx.configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()?;
+    // The key, under the chart (off the data): the outline, the failed cells' grey, the best.
+    let font = ("sans-serif", 13).into_font();
+    let (row1, row2) = (12, 34);
+    key.draw(&PathElement::new(vec![(90, row1), (108, row1)], outline))?;
+    key.draw(&Text::new(
+        "favourable region (ratio < 1)",
+        (114, row1 - 7),
+        font.clone(),
+    ))?;
+    if t.failed() > 0 {
+        key.draw(&Rectangle::new(
+            [(330, row1 - 6), (342, row1 + 6)],
+            RGBColor(160, 160, 160).filled(),
+        ))?;
+        key.draw(&Text::new(
+            format!(
+                "could not be flown ({} designs; trade.csv gives each one's reason)",
+                t.failed()
+            ),
+            (348, row1 - 7),
+            font.clone(),
+        ))?;
+    }
+    if let Some(b) = t.best {
+        let p = &t.points[b];
+        key.draw(&Cross::new((99, row2), 5, BLACK.stroke_width(2)))?;
+        key.draw(&Text::new(
+            format!(
+                "best design: {} ratio {}",
+                fmt_xy(t, p),
+                p.ratio.map_or("—".into(), |r| sig(r, 3))
+            ),
+            (114, row2 - 7),
+            font,
+        ))?;
+    }
 
     // Colour bar: the ratio on a log₂ axis.
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(45)
-        .margin_bottom(57)
+        .margin_bottom(57 + KEY_HEIGHT as i32)
         .margin_right(10)
         .y_label_area_size(45)
         .caption("ratio", ("sans-serif", 14))
