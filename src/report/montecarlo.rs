@@ -729,9 +729,14 @@ pub fn scatter_svg(
                 let width = if i < 2 { 2 } else { 1 };
                 let style = color.stroke_width(width);
                 if *dashed {
+                    // The key's swatch dashed as the circle is drawn (6 on, 4 off).
                     ctx.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, style))?
                         .label(name.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+                        .legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (6, 0)], style)
+                                + PathElement::new(vec![(10, 0), (16, 0)], style)
+                        });
                 } else if i < 2 {
                     ctx.draw_series(LineSeries::new(pts.clone(), style))?
                         .label(format!("{name} (2σ, 3σ thinner)"))
