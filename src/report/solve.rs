@@ -126,58 +126,7 @@ pub fn write_all(
         "Ratios are to {basis} (`design.basis = \"{}\"`).\n",
         spec.basis.name()
     );
-    let _ = writeln!(
-        md,
-        "## Optimum\n\n| variable | value | bounds | tolerance band ({}) | favourable band (ratio ≤ 1) |\n|---|---|---|---|---|",
-        tolerance_heading(report)
-    );
-    let band =
-        |b: &Option<crate::optimize::slices::Band>, iv: Option<[Option<[f64; 2]>; 2]>| match b {
-            Some(b) => format!(
-                "{}{}{}",
-                band_text(b, iv),
-                if b.at_min { " (from min)" } else { "" },
-                if b.at_max { " (to max)" } else { "" }
-            ),
-            None => "—".to_string(),
-        };
-    for (i, (v, x)) in spec.variables.iter().zip(&r.best.x).enumerate() {
-        let vr = report.variables.get(i);
-        let bound = match vr.and_then(|r| r.on_bound) {
-            Some(b) => format!(" **on the {b} bound**"),
-            None => String::new(),
-        };
-        let _ = writeln!(
-            md,
-            "| `{}` | {:.6}{bound} | [{}, {}] | {} | {} |",
-            v.key,
-            x,
-            v.min,
-            v.max,
-            vr.map_or("—".into(), |r| band(
-                &r.tolerance_band,
-                r.band_intervals.map(|b| b[0])
-            )),
-            vr.map_or("—".into(), |r| band(
-                &r.favourable_band,
-                r.band_intervals.map(|b| b[1])
-            ))
-        );
-    }
-    let _ = writeln!(
-        md,
-        "\nThe tolerance band holds the designs that keep at least {:.0} % of the optimum's gain over the rigid reference; each band's ends are located by bisection to {} % of the variable's range, the others held at the optimum.{}",
-        100.0 * crate::study::solve::GAIN_KEPT,
-        100.0 * crate::study::solve::BAND_RESOLUTION,
-        if report.variables.iter().any(|v| v.band_intervals.is_some()) {
-            " In brackets: the 95 % interval of each end, from the ratio's interval at the optimum and the ratio's slope across the end."
-        } else {
-            ""
-        }
-    );
-    if report.variables.iter().any(|v| v.on_bound.is_some()) {
-        let _ = writeln!(md, "\n**Warning**: the optimum lies on a bound of the range searched; a better design may lie beyond it.");
-    }
+    optimum_table(&mut md, report, &spec.variables, &r.best.x);
     let (k, unit) = au.show(spec.objective.unit());
     let _ = writeln!(
         md,
@@ -818,6 +767,68 @@ fn flight_figures(
     files.push(("deviations.svg".to_string(), svg(&c)?));
     let _ = writeln!(md, "![flight-path deviations](deviations.svg)\n");
     Ok(())
+}
+
+/// The optimum's table in solve.md: each variable's value, bounds and bands, with what the
+/// bands mean and the on-bound warning.
+fn optimum_table(
+    md: &mut String,
+    report: &SolveReport,
+    variables: &[crate::optimize::Variable],
+    best_x: &[f64],
+) {
+    let _ = writeln!(
+        md,
+        "## Optimum\n\n| variable | value | bounds | tolerance band ({}) | favourable band (ratio ≤ 1) |\n|---|---|---|---|---|",
+        tolerance_heading(report)
+    );
+    let band =
+        |b: &Option<crate::optimize::slices::Band>, iv: Option<[Option<[f64; 2]>; 2]>| match b {
+            Some(b) => format!(
+                "{}{}{}",
+                band_text(b, iv),
+                if b.at_min { " (from min)" } else { "" },
+                if b.at_max { " (to max)" } else { "" }
+            ),
+            None => "—".to_string(),
+        };
+    for (i, (v, x)) in variables.iter().zip(best_x).enumerate() {
+        let vr = report.variables.get(i);
+        let bound = match vr.and_then(|r| r.on_bound) {
+            Some(b) => format!(" **on the {b} bound**"),
+            None => String::new(),
+        };
+        let _ = writeln!(
+            md,
+            "| `{}` | {:.6}{bound} | [{}, {}] | {} | {} |",
+            v.key,
+            x,
+            v.min,
+            v.max,
+            vr.map_or("—".into(), |r| band(
+                &r.tolerance_band,
+                r.band_intervals.map(|b| b[0])
+            )),
+            vr.map_or("—".into(), |r| band(
+                &r.favourable_band,
+                r.band_intervals.map(|b| b[1])
+            ))
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nThe tolerance band holds the designs that keep at least {:.0} % of the optimum's gain over the rigid reference; each band's ends are located by bisection to {} % of the variable's range, the others held at the optimum.{}",
+        100.0 * crate::study::solve::GAIN_KEPT,
+        100.0 * crate::study::solve::BAND_RESOLUTION,
+        if report.variables.iter().any(|v| v.band_intervals.is_some()) {
+            " In brackets: the 95 % interval of each end, from the ratio's interval at the optimum and the ratio's slope across the end."
+        } else {
+            ""
+        }
+    );
+    if report.variables.iter().any(|v| v.on_bound.is_some()) {
+        let _ = writeln!(md, "\n**Warning**: the optimum lies on a bound of the range searched; a better design may lie beyond it.");
+    }
 }
 
 /// The tolerance band's heading: its ratio limit, or why there is none.
