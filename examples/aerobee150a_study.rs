@@ -10,10 +10,11 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use launchopt::analysis::montecarlo::MonteCarlo;
+use launchopt::analysis::montecarlo::{Bootstrap, Interval, MonteCarlo, MonteCarloResult};
 use launchopt::model::pitch_control::PitchPoint;
 use launchopt::problem::ProblemDoc;
 use launchopt::report::atomic;
+use launchopt::report::montecarlo::scatter_svg;
 use launchopt::report::plot::{svg, Chart, Series};
 use launchopt::sim::Simulator;
 use launchopt::sim::Summary;
@@ -26,6 +27,8 @@ const NASA: &str = "tests/data/aerobee150a_nasa.toml";
 const TVC: &str = "problems/aerobee150a_tvc.toml";
 const MC: &str = "problems/aerobee150a_85deg_montecarlo.toml";
 const MC_TVC: &str = "problems/aerobee150a_85deg_montecarlo_tvc.toml";
+/// The variant of `MC_TVC` without the controller.
+const VERSUS: &str = "rocket.tvc.enabled=false";
 const OUT_DIR: &str = "reports/aerobee150a";
 const G0: f64 = 9.80665;
 /// Payload masses of the seed's three NASA acceleration curves (100, 200, 300 lb), kg.
@@ -718,13 +721,11 @@ fn controller_in_the_loop(out: &mut Out) -> Res<()> {
     Ok(())
 }
 
-/// One Monte Carlo: the burnout flight-path angle, heading and speed, and the impact point of
-/// each sample.
+/// One Monte Carlo's burnout flight-path angle, heading and speed, sample by sample.
 struct McSide {
     gamma_deg: Vec<f64>,
     heading_deg: Vec<f64>,
     speed: Vec<f64>,
-    impact: Vec<(f64, f64)>,
 }
 
 fn mc_side(path: &str) -> Res<McSide> {
@@ -735,7 +736,6 @@ fn mc_side(path: &str) -> Res<McSide> {
         gamma_deg: Vec::new(),
         heading_deg: Vec::new(),
         speed: Vec::new(),
-        impact: Vec::new(),
     };
     for i in 0..n {
         let draw = mc.draw(i);
@@ -747,8 +747,6 @@ fn mc_side(path: &str) -> Res<McSide> {
         side.gamma_deg.push(s.burnout.gamma_rad.to_degrees());
         side.heading_deg.push(s.burnout.psi_w_rad.to_degrees());
         side.speed.push(s.burnout.speed_mps);
-        side.impact
-            .push((s.ground_range_m.unwrap_or(s.end.x_m), s.end.y_m));
     }
     Ok(side)
 }
@@ -763,22 +761,6 @@ fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-/// The circular error probable about the mean point: the median radial miss.
-fn cep(p: &[(f64, f64)]) -> f64 {
-    let (mx, my) = (
-        mean(&p.iter().map(|q| q.0).collect::<Vec<_>>()),
-        mean(&p.iter().map(|q| q.1).collect::<Vec<_>>()),
-    );
-    let mut r: Vec<f64> = p.iter().map(|q| (q.0 - mx).hypot(q.1 - my)).collect();
-    r.sort_by(f64::total_cmp);
-    let n = r.len();
-    if n % 2 == 1 {
-        r[n / 2]
-    } else {
-        0.5 * (r[n / 2 - 1] + r[n / 2])
-    }
-}
-
 fn montecarlo(out: &mut Out) -> Res<()> {
     let free = mc_side(MC)?;
     let held = mc_side(MC_TVC)?;
@@ -786,7 +768,7 @@ fn montecarlo(out: &mut Out) -> Res<()> {
     let md = &mut out.md;
     let _ = writeln!(
         md,
-        "## Dispersion at 85°, with and without the controller\n\nTable 1 quotes the vehicle's dispersion at 85°: pitch and yaw flight-path angle ±2°, velocity ±1 %. `problems/aerobee150a_85deg_montecarlo.toml` reads them as 3σ bounds at burnout and draws laying errors in elevation and azimuth and the lot's total impulse to give them; `…_tvc.toml` flies the same {n} draws (common random numbers) with the regulator. Both land with the parachute (opened at apogee).\n\n| | seed, Table 1 | without control (3σ) | with control (3σ) |\n|---|---|---|---|\n| burnout flight-path angle (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout heading (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout speed (%) | ±1 | ±{:.2} | ±{:.2} |\n",
+        "## Dispersion at 85°, with and without the controller\n\nTable 1 quotes the vehicle's dispersion at 85°: pitch and yaw flight-path angle ±2°, velocity ±1 %. `problems/aerobee150a_85deg_montecarlo.toml` reads them as 3σ bounds at burnout and draws laying errors in elevation and azimuth and the lot's total impulse to give them; `…_tvc.toml` is the same rocket with the regulator. Both land with the parachute (opened at apogee).\n\n| | seed, Table 1 | without control (3σ) | with control (3σ) |\n|---|---|---|---|\n| burnout flight-path angle (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout heading (°) | ±2 | ±{:.2} | ±{:.2} |\n| burnout speed (%) | ±1 | ±{:.2} | ±{:.2} |\n",
         3.0 * sigma(&free.gamma_deg),
         3.0 * sigma(&held.gamma_deg),
         3.0 * sigma(&free.heading_deg),
@@ -794,41 +776,67 @@ fn montecarlo(out: &mut Out) -> Res<()> {
         300.0 * sigma(&free.speed) / mean(&free.speed),
         300.0 * sigma(&held.speed) / mean(&held.speed),
     );
-    let col = |p: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| p.iter().map(f).collect::<Vec<_>>();
+    // The impact pattern: one run of the controlled problem against its variant without the
+    // controller, the same draws on both (what `launchopt montecarlo ... --versus` does).
+    let doc = ProblemDoc::load(Path::new(MC_TVC)).map_err(|e| e.to_string())?;
+    let mut off = doc.clone();
+    off.set_toml("rocket.tvc.enabled", toml::Value::Boolean(false))
+        .map_err(|e| e.to_string())?;
+    let mc = MonteCarlo::versus(&doc, &off, vec![VERSUS.to_string()]).map_err(|e| e.to_string())?;
+    let records = mc.run(0..n, &std::sync::atomic::AtomicBool::new(false), &|| {});
+    let result = MonteCarloResult::of(mc.identity(n, Bootstrap::default()), &records, false);
+    if result.samples_flown != n {
+        return Err(format!(
+            "{} of {n} samples failed",
+            n - result.samples_flown
+        ));
+    }
+    let (c, v) = (&result.compliant, &result.rigid);
+    let km = |i: &Interval| {
+        format!(
+            "{:.3} [{:.3}, {:.3}]",
+            i.value / 1e3,
+            i.low / 1e3,
+            i.high / 1e3
+        )
+    };
+    let ratio = |i: &Option<Interval>| {
+        i.map_or("—".to_string(), |i| {
+            format!("{:.3} [{:.3}, {:.3}]", i.value, i.low, i.high)
+        })
+    };
     let _ = writeln!(
         md,
-        "Impact (ground range along the great circle, and cross range):\n\n| | without control | with control | ratio |\n|---|---|---|---|\n| mean ground range (km) | {:.2} | {:.2} | |\n| σ range (km) | {:.3} | {:.3} | {:.3} |\n| σ cross range (km) | {:.3} | {:.3} | {:.3} |\n| CEP about the mean point (km) | {:.3} | {:.3} | {:.3} |\n\nThe regulator pulls the laying errors' attitude back to the nominal flight's from 5 s on, so most of the flight-path error never builds up; what is left in range is mostly the impulse's, which attitude control cannot take out. The burnout figures come from each sample's burnout state, computed here (`examples/aerobee150a_study.rs`, `mc_side`); `launchopt montecarlo` on either problem gives the impact pattern with its bootstrap intervals, its range measured along the launch azimuth in the tangent plane rather than along the great circle (CEP 5.743 km against 5.740 km here).\n",
-        mean(&col(&free.impact, |p| p.0)) / 1e3,
-        mean(&col(&held.impact, |p| p.0)) / 1e3,
-        sigma(&col(&free.impact, |p| p.0)) / 1e3,
-        sigma(&col(&held.impact, |p| p.0)) / 1e3,
-        sigma(&col(&held.impact, |p| p.0)) / sigma(&col(&free.impact, |p| p.0)),
-        sigma(&col(&free.impact, |p| p.1)) / 1e3,
-        sigma(&col(&held.impact, |p| p.1)) / 1e3,
-        sigma(&col(&held.impact, |p| p.1)) / sigma(&col(&free.impact, |p| p.1)),
-        cep(&free.impact) / 1e3,
-        cep(&held.impact) / 1e3,
-        cep(&held.impact) / cep(&free.impact),
+        "Impact, from one run that flies each of the {n} draws with and without the controller (common random numbers): `launchopt montecarlo {MC_TVC} --versus {VERSUS}`. Range is along the launch azimuth in the tangent plane, cross range across it; 95 % bootstrap intervals, the ratio's paired:\n\n| | without control | with control | with / without |\n|---|---|---|---|\n| mean range (km) | {:.2} | {:.2} | |\n| σ range (km) | {} | {} | {} |\n| σ cross range (km) | {} | {} | {} |\n| CEP about the mean point (km) | {} | {} | {} |\n| CEP about the aim (km) | {} | {} | {} |\n\nThe regulator pulls the laying errors' attitude back to the nominal flight's from 5 s on, so most of the flight-path error never builds up; what is left in range is mostly the impulse's, which attitude control cannot take out. The burnout figures come from each sample's burnout state, computed here (`examples/aerobee150a_study.rs`, `mc_side`).\n",
+        v.stats.mpi_m[0] / 1e3,
+        c.stats.mpi_m[0] / 1e3,
+        km(&v.intervals.sigma_range),
+        km(&c.intervals.sigma_range),
+        ratio(&result.ratio.sigma_range),
+        km(&v.intervals.sigma_deflection),
+        km(&c.intervals.sigma_deflection),
+        ratio(&result.ratio.sigma_deflection),
+        km(&v.intervals.cep),
+        km(&c.intervals.cep),
+        ratio(&result.ratio.cep),
+        km(&v.intervals.cep_aim),
+        km(&c.intervals.cep_aim),
+        ratio(&result.ratio.cep_aim),
     );
-    let mut c = Chart {
-        title: "Aerobee 150A at 85°: impact points of the same draws".into(),
-        x_label: "ground range (km)".into(),
-        y_label: "cross range (km)".into(),
-        ..Chart::default()
-    };
-    c.markers.push(Series {
-        name: "without control".into(),
-        points: free.impact.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
-    });
-    c.markers.push(Series {
-        name: "with control".into(),
-        points: held.impact.iter().map(|p| (p.0 / 1e3, p.1 / 1e3)).collect(),
-    });
-    out.figure(
-        "dispersion_85deg.svg",
-        "Impact points at 85° with and without the thrust-vector controller (same draws)",
-        &c,
-    )
+    // The pattern on equal axes, each side about its own nominal point, with its ellipses and
+    // CEP circle: the Monte Carlo report's own scatter.
+    let file = "dispersion_85deg.svg";
+    out.files.push((
+        Path::new(OUT_DIR).join(file),
+        scatter_svg(&result, &records)
+            .map_err(|e| e.to_string())?
+            .into_bytes(),
+    ));
+    let _ = writeln!(
+        out.md,
+        "![Impact points at 85° with the thrust-vector controller (base) and without it (variant), the same draws, equal scales](aerobee150a/{file})\n"
+    );
+    Ok(())
 }
 
 /// The table impulse of stage `i` of the problem at `path`, N·s.

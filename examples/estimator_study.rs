@@ -113,7 +113,7 @@ fn run(seed: u64, sobol: Option<usize>, n: usize, sh: &Shared, with_cv: bool) ->
     let paired = |cv: bool| Paired {
         compliant: &c,
         rigid: &r,
-        aim: sh.aim,
+        aims: [sh.aim; 2],
         surrogate: cv.then_some(Surrogate {
             compliant: &ch,
             rigid: &rh,

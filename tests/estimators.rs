@@ -153,7 +153,7 @@ impl<F: Fn(&[f64], bool) -> [f64; 2] + Sync> Harness<F> {
         Paired {
             compliant: &c,
             rigid: &r,
-            aim: self.aim,
+            aims: [self.aim; 2],
             surrogate: cv.then_some(Surrogate {
                 compliant: &ch,
                 rigid: &rh,

@@ -24,3 +24,4 @@ mod solve_salvo;
 mod stages;
 mod sweep_cli;
 mod trade;
+mod versus;

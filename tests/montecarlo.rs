@@ -297,7 +297,7 @@ fn statistics_match_closed_forms_within_their_intervals() {
         launchopt::analysis::montecarlo::estimate::Paired {
             compliant: pts,
             rigid: pts,
-            aim,
+            aims: [aim; 2],
             surrogate: None,
             scrambles: None,
             cluster: 1,

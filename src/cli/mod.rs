@@ -194,6 +194,12 @@ enum Command {
         /// Set a problem key to a TOML value (repeatable), e.g. --set launcher.frequency_hz=5.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Compare with a variant of the problem (repeatable: one variant, every override):
+        /// each sample is flown on the problem and on the variant with the same draws, in
+        /// place of the rigid reference, and every ratio is problem / variant, e.g.
+        /// --versus rocket.tvc.enabled=false or --versus launcher.frequency_hz=8.
+        #[arg(long = "versus", value_name = "KEY=VALUE")]
+        versus: Vec<String>,
     },
     /// Merge Monte Carlo shard files into the output set a one-process run would write.
     Merge {
@@ -636,8 +642,10 @@ fn run_command() -> ExitCode {
             bootstrap,
             threads,
             set,
+            versus,
         } => with_threads(threads, || {
             montecarlo::run(montecarlo::Args {
+                versus: &versus,
                 problem: &problem,
                 n,
                 out: out.as_deref(),

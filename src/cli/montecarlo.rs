@@ -10,6 +10,7 @@ use super::{load, run_warnings, stop_flag, Failure};
 use crate::analysis::montecarlo::shard::{block, merge, ShardFile};
 use crate::analysis::montecarlo::{
     cep_ratio, Bootstrap, Interval, MonteCarlo, MonteCarloResult, ReferenceInputs, SampleRecord,
+    Sides,
 };
 use crate::model::dispersion::Estimator;
 use crate::problem::tables::dispersion::MAX_SAMPLES;
@@ -24,6 +25,8 @@ pub struct Args<'a> {
     pub shard: Option<&'a str>,
     pub bootstrap: u64,
     pub sets: &'a [String],
+    /// `--versus` overrides: the variant flown in place of the rigid reference.
+    pub versus: &'a [String],
 }
 
 /// `k/N` with 0 ≤ k < N.
@@ -51,10 +54,10 @@ fn progress_bar(n: usize) -> Progress {
     )
 }
 
-fn interval_text(i: &Option<Interval>) -> String {
+fn interval_text(i: &Option<Interval>, b: &str) -> String {
     match i {
         Some(i) => format!("{:.3} [{:.3}, {:.3}]", i.value, i.low, i.high),
-        None => "— (rigid value zero)".to_string(),
+        None => format!("— ({b} value zero)"),
     }
 }
 
@@ -72,22 +75,37 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
     );
     println!("  nominal range {:.1} m", id.nominal.range_m);
     if id.rigid_is_compliant {
-        println!("  the problem's launcher is already rigid: its rigid reference is the same flight, flown once (every ratio is 1 by construction)");
+        println!(
+            "  the problem's launcher is already rigid: {}",
+            crate::report::montecarlo::ALREADY_RIGID
+        );
     }
     println!(
         "  {}",
         crate::report::montecarlo::estimator_text(r).replace(". ", ".\n  ")
     );
+    let sides = id.sides();
     let (c, g) = (id.nominal.compliant_m, id.nominal.rigid_m);
-    println!(
-        "  launcher mean jump (perfect rockets, compliant − rigid nominal point): range {:+.2} m, deflection {:+.2} m (boresight / firing-table correction; the CEP about the aim includes it)",
-        c[0] - g[0],
-        c[1] - g[1]
-    );
-    for (name, p) in [
-        ("compliant launcher", &r.compliant),
-        ("rigid reference   ", &r.rigid),
-    ] {
+    match &id.versus {
+        None => println!(
+            "  launcher mean jump (perfect rockets, compliant − rigid nominal point): range {:+.2} m, deflection {:+.2} m (boresight / firing-table correction; the CEP about the aim includes it)",
+            c[0] - g[0],
+            c[1] - g[1]
+        ),
+        Some(v) => println!(
+            "  versus {}: every sample flown on the problem and on this variant with the same draws (in place of the rigid reference); nominal point, base − variant: range {:+.2} m, deflection {:+.2} m; each side's CEP about the aim is about its own rigid nominal point",
+            v.overrides.join(", "),
+            c[0] - g[0],
+            c[1] - g[1]
+        ),
+    }
+    let width = sides
+        .a_long
+        .chars()
+        .count()
+        .max(sides.b_long.chars().count());
+    for (name, p) in [(&sides.a_long, &r.compliant), (&sides.b_long, &r.rigid)] {
+        let name = format!("{name:<width$}");
         let s = &p.stats;
         println!(
             "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   CEP about the aim {:.2} m [{:.2}, {:.2}]   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
@@ -104,16 +122,19 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
             s.bias_m[1]
         );
     }
+    let t = |i: &Option<Interval>| interval_text(i, sides.b);
     println!(
-        "  compliant / rigid: CEP {} (paired; unpaired {})   CEP about the aim {}   σ range {}   σ deflection {}",
-        interval_text(&r.ratio.cep),
-        interval_text(&r.ratio.cep_unpaired),
-        interval_text(&r.ratio.cep_aim),
-        interval_text(&r.ratio.sigma_range),
-        interval_text(&r.ratio.sigma_deflection)
+        "  {} / {}: CEP {} (paired; unpaired {})   CEP about the aim {}   σ range {}   σ deflection {}",
+        sides.a,
+        sides.b,
+        t(&r.ratio.cep),
+        t(&r.ratio.cep_unpaired),
+        t(&r.ratio.cep_aim),
+        t(&r.ratio.sigma_range),
+        t(&r.ratio.sigma_deflection)
     );
     if let Some(b) = &r.budget {
-        print_budget(b);
+        print_budget(b, &sides);
     }
     for f in r.failures.iter().take(5) {
         println!("  failed sample {} ({}): {}", f.index, f.launcher, f.reason);
@@ -127,16 +148,17 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
 }
 
 /// The error budget as a terminal table.
-fn print_budget(b: &crate::analysis::montecarlo::Budget) {
-    println!("  error budget (share of σ²; ratio: the source's σ compliant / rigid):");
+fn print_budget(b: &crate::analysis::montecarlo::Budget, sides: &Sides) {
+    let (a, c) = (sides.a, sides.b);
+    println!("  error budget (share of σ²; ratio: the source's σ {a} / {c}):");
     println!(
         "    {:<46} {:>24} {:>24} {:>6} {:>24} {:>24} {:>6}",
         "source",
-        "range, compliant",
-        "range, rigid",
+        format!("range, {a}"),
+        format!("range, {c}"),
         "ratio",
-        "deflection, compliant",
-        "deflection, rigid",
+        format!("deflection, {a}"),
+        format!("deflection, {c}"),
         "ratio"
     );
     for r in crate::report::montecarlo::budget_rows(b) {
@@ -303,7 +325,21 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     // The output (a shard file or a directory) must not be an input of the run.
     super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
     let study = load(a.problem, a.sets)?;
-    let mc = MonteCarlo::new(&study.doc)?;
+    let mc = if a.versus.is_empty() {
+        MonteCarlo::new(&study.doc)?
+    } else {
+        // The variant: the problem as run (its --set overrides), then the --versus ones.
+        let all: Vec<String> = a.sets.iter().chain(a.versus).cloned().collect();
+        let variant = load(a.problem, &all).map_err(|e| Failure {
+            message: format!(
+                "the variant (--versus {}): {}",
+                a.versus.join(" --versus "),
+                e.message
+            ),
+            ..e
+        })?;
+        MonteCarlo::versus(&study.doc, &variant.doc, a.versus.to_vec())?
+    };
     let n = a.n.unwrap_or(mc.spec().samples as u64);
     if n == 0 || n > MAX_SAMPLES {
         return Err(Failure::input(format!(

@@ -18,7 +18,7 @@ use crate::analysis::montecarlo::draw::{
 };
 use crate::analysis::montecarlo::Budget;
 use crate::analysis::montecarlo::{
-    Interval, LauncherPattern, MonteCarloResult, Outcome, SampleRecord,
+    Interval, LauncherPattern, MonteCarloResult, Outcome, SampleRecord, Sides,
 };
 use crate::model::dispersion::{DispersionSpec, Estimator, Sampling, WindTolerance};
 use crate::numerics::distribution::Distribution;
@@ -31,22 +31,40 @@ struct Json<'a> {
     result: &'a MonteCarloResult,
 }
 
+/// What a run of an already rigid launcher does instead of comparing it with itself.
+pub const ALREADY_RIGID: &str = "its rigid reference is the same flight, flown once (every ratio is 1 by construction); compare it with another design by `--versus KEY=VALUE`";
+
+/// `s` with its first letter upper-case.
+fn upper_first(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 /// A number as CSV writes it (shortest round-trip form).
 fn f(x: f64) -> String {
     format!("{x}")
 }
 
-pub fn samples_csv(spec: &DispersionSpec, records: &[SampleRecord]) -> Result<String, ReportError> {
+/// The CSV columns of the end points and the JSON keys are named after the run's sides
+/// (`compliant_range_m`, `rigid_range_m`; with `--versus`, `base_range_m`,
+/// `variant_range_m`), so a reader cannot take a variant for the rigid reference.
+pub fn samples_csv(
+    spec: &DispersionSpec,
+    records: &[SampleRecord],
+    sides: &Sides,
+) -> Result<String, ReportError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = vec!["sample".into(), "round".into(), "status".into()];
     header.extend(launch_columns(spec));
     header.extend(ROUND_COLUMNS.iter().map(|s| s.to_string()));
+    for side in [sides.a, sides.b] {
+        header.push(format!("{side}_range_m"));
+        header.push(format!("{side}_deflection_m"));
+    }
     header.extend(
         [
-            "compliant_range_m",
-            "compliant_deflection_m",
-            "rigid_range_m",
-            "rigid_deflection_m",
             "eog_t_s",
             "eog_theta_rad",
             "eog_psi_rad",
@@ -105,13 +123,34 @@ pub fn samples_csv(spec: &DispersionSpec, records: &[SampleRecord]) -> Result<St
 }
 
 pub fn to_json(result: &MonteCarloResult) -> Result<String, ReportError> {
-    super::json_with_warnings(
-        &Json {
-            format: "launchopt-montecarlo/1",
-            result,
-        },
-        &result.identity.warnings,
-    )
+    let json = Json {
+        format: "launchopt-montecarlo/1",
+        result,
+    };
+    if result.identity.versus.is_none() {
+        return super::json_with_warnings(&json, &result.identity.warnings);
+    }
+    // A --versus run: every key naming a side is renamed after it ("compliant" → "base",
+    // "rigid" → "variant"), as the failures' launcher names already are.
+    let mut v = serde_json::to_value(&json).map_err(|e| ReportError::Plot(e.to_string()))?;
+    rename_sides(&mut v);
+    super::json_with_warnings(&v, &result.identity.warnings)
+}
+
+/// Rename the side words in every object key of `v`, recursively.
+fn rename_sides(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(o) => {
+            let old = std::mem::take(o);
+            for (k, mut x) in old {
+                rename_sides(&mut x);
+                let k = k.replace("compliant", "base").replace("rigid", "variant");
+                o.insert(k, x);
+            }
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(rename_sides),
+        _ => {}
+    }
 }
 
 /// A distribution in words.
@@ -213,12 +252,12 @@ fn iv(i: &Interval, scale: f64, digits: usize) -> String {
     )
 }
 
-fn opt_iv(i: &Option<Interval>) -> String {
+fn opt_iv(i: &Option<Interval>, sides: &Sides) -> String {
     i.as_ref()
-        .map_or_else(|| "— (rigid value zero)".to_string(), |i| iv(i, 1.0, 3))
+        .map_or_else(|| format!("— ({} value zero)", sides.b), |i| iv(i, 1.0, 3))
 }
 
-fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
+fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern, sides: &Sides) {
     let row = |md: &mut String, name: &str, a: String, b: String| {
         let _ = writeln!(md, "| {name} | {a} | {b} |");
     };
@@ -237,15 +276,26 @@ fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
     let range = rs.nominal_m[0]
         .hypot(rs.nominal_m[1])
         .max(f64::MIN_POSITIVE);
+    let (jump, zero) = if sides.a == "compliant" {
+        (
+            "launcher mean jump (nominal − rigid nominal): range, deflection",
+            "0 (the aim point)",
+        )
+    } else {
+        (
+            "nominal point, base − variant: range, deflection",
+            "0 (the reference)",
+        )
+    };
     row(
         md,
-        "launcher mean jump (nominal − rigid nominal): range, deflection",
+        jump,
         format!(
             "{jr:+.2} m, {jd:+.2} m ({:+.3}, {:+.3} mrad)",
             1e3 * jr / range,
             1e3 * jd / range
         ),
-        "0 (the aim point)".to_string(),
+        zero.to_string(),
     );
     row(
         md,
@@ -312,7 +362,11 @@ fn pattern_rows(md: &mut String, c: &LauncherPattern, r: &LauncherPattern) {
     );
     row(
         md,
-        "CEP about the aim point (the rigid nominal: includes the mean jump)",
+        if sides.a == "compliant" {
+            "CEP about the aim point (the rigid nominal: includes the mean jump)"
+        } else {
+            "CEP about the aim point (each side's own rigid nominal: includes its mean jump)"
+        },
         mp(cs.cep_aim_m, &c.cep_aim),
         mp(rs.cep_aim_m, &r.cep_aim),
     );
@@ -372,7 +426,11 @@ pub fn estimator_text(result: &MonteCarloResult) -> String {
             "control variate: each statistic of the flown pattern corrected by the linear surrogate's error on the same draws, stat(y) − (stat(ŷ) − stat_ref(ŷ)), β = 1; the surrogate is the central-difference linear map over {} inputs ({} + {} flights), its σ's and ellipse exact, its CEPs and R90 from {} reference points",
             l.inputs.len(),
             l.compliant.flights,
-            if l.rigid_is_compliant { 0 } else { l.rigid.flights },
+            if l.rigid_is_compliant {
+                0
+            } else {
+                l.rigid.flights
+            },
             l.reference_points
         ),
         _ => "plain: the statistics of the flown pattern".to_string(),
@@ -438,13 +496,19 @@ pub fn budget_rows(b: &Budget) -> Vec<[String; 7]> {
 }
 
 /// The budget as a markdown section.
-pub fn budget_markdown(b: &Budget) -> String {
-    let mut md = String::from(
+pub fn budget_markdown(b: &Budget, sides: &Sides) -> String {
+    let what = if sides.a == "compliant" {
+        "the source's σ on the compliant launcher over the rigid one: what the launcher does to that source"
+    } else {
+        "the source's σ on the base problem over the variant: what the change does to that source"
+    };
+    let (a, c) = (sides.a, sides.b);
+    let mut md = format!(
         "## Error budget
 
-Each dispersion source's share of σ² in range and in deflection, from the linear map (its inputs' block of the exact input covariance through the central-difference Jacobian, averaged over a sample's rounds); the non-linear remainder is the run's σ² minus the linear rows. The ratio columns are the source's σ on the compliant launcher over the rigid one: what the launcher does to that source.
+Each dispersion source's share of σ² in range and in deflection, from the linear map (its inputs' block of the exact input covariance through the central-difference Jacobian, averaged over a sample's rounds); the non-linear remainder is the run's σ² minus the linear rows. The ratio columns are {what}.
 
-| source | σ² range, compliant | σ² range, rigid | ratio | σ² deflection, compliant | σ² deflection, rigid | ratio |
+| source | σ² range, {a} | σ² range, {c} | ratio | σ² deflection, {a} | σ² deflection, {c} | ratio |
 |---|---|---|---|---|---|---|
 ",
     );
@@ -465,6 +529,7 @@ Sources with no effect on either launcher (a zero column of the Jacobian): {}.",
 
 pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &str) -> String {
     let id = &result.identity;
+    let sides = id.sides();
     let mut md = String::new();
     let title = if result.interrupted {
         format!("# launchopt montecarlo — {} (interrupted)\n", id.problem)
@@ -477,7 +542,7 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
     }
     let _ = writeln!(
         md,
-        "{} samples of {} asked for ({} flown on both launchers, {} failed), {} round(s) per sample, end condition `{}`; seed {}; problem hash `{}`. Every sample is flown on the problem's launcher and on its rigid reference (every launcher joint locked) with the same draws.\n",
+        "{} samples of {} asked for ({} flown on both sides, {} failed), {} round(s) per sample, end condition `{}`; seed {}; problem hash `{}`. {}\n",
         result.samples_done,
         id.samples,
         result.samples_flown,
@@ -485,7 +550,16 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
         id.rounds_per_sample,
         id.end,
         id.seed,
-        id.problem_hash
+        id.problem_hash,
+        match &id.versus {
+            None if id.rigid_is_compliant => format!("The problem's launcher is already rigid: {ALREADY_RIGID}."),
+            None => "Every sample is flown on the problem's launcher and on its rigid reference (every launcher joint locked) with the same draws.".to_string(),
+            Some(v) => format!(
+                "Every sample is flown on the problem and on the variant `{}` (problem hash `{}`) with the same draws (common random numbers); every ratio is base / variant.",
+                v.overrides.join("`, `"),
+                v.problem_hash
+            ),
+        }
     );
     if result.interrupted {
         let _ = writeln!(
@@ -515,28 +589,32 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
     );
     let _ = writeln!(
         md,
-        "## Impact pattern\n\n| | compliant launcher | rigid reference |\n|---|---|---|"
+        "## Impact pattern\n\n| | {} | {} |\n|---|---|---|",
+        sides.a_long, sides.b_long
     );
-    pattern_rows(&mut md, &result.compliant, &result.rigid);
+    pattern_rows(&mut md, &result.compliant, &result.rigid, &sides);
     let r = &result.ratio;
     let _ = writeln!(
         md,
-        "\n## Compliant / rigid\n\nPaired over the same rockets (common random numbers), with 95 % intervals:\n\n| statistic | ratio [interval] |\n|---|---|"
+        "\n## {} / {}\n\nPaired over the same rockets (common random numbers), with 95 % intervals:\n\n| statistic | ratio [interval] |\n|---|---|",
+        upper_first(sides.a),
+        sides.b
     );
-    let _ = writeln!(md, "| CEP about the MPI | {} |", opt_iv(&r.cep));
-    let _ = writeln!(md, "| CEP about the aim point | {} |", opt_iv(&r.cep_aim));
-    let _ = writeln!(md, "| σ range | {} |", opt_iv(&r.sigma_range));
-    let _ = writeln!(md, "| σ deflection | {} |", opt_iv(&r.sigma_deflection));
-    let _ = writeln!(md, "| 1σ ellipse area | {} |", opt_iv(&r.ellipse_area));
+    let o = |i: &Option<Interval>| opt_iv(i, &sides);
+    let _ = writeln!(md, "| CEP about the MPI | {} |", o(&r.cep));
+    let _ = writeln!(md, "| CEP about the aim point | {} |", o(&r.cep_aim));
+    let _ = writeln!(md, "| σ range | {} |", o(&r.sigma_range));
+    let _ = writeln!(md, "| σ deflection | {} |", o(&r.sigma_deflection));
+    let _ = writeln!(md, "| 1σ ellipse area | {} |", o(&r.ellipse_area));
     let _ = writeln!(
         md,
-        "| CEP about the MPI, unpaired interval (as if the launchers had flown different rockets) | {} |",
-        opt_iv(&r.cep_unpaired)
+        "| CEP about the MPI, unpaired interval (as if the two sides had flown different rockets) | {} |",
+        o(&r.cep_unpaired)
     );
     if let Some(f) = &result.flown {
         let _ = writeln!(
             md,
-            "\nThe flown patterns' own statistics, before the control variate's correction: compliant CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; rigid CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; the surrogate on the same draws: compliant CEP {:.2} m, σ deflection {:.2} m; rigid CEP {:.2} m, σ deflection {:.2} m.",
+            "\nThe flown patterns' own statistics, before the control variate's correction: {a} CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; {b} CEP {:.2} m, σ range {:.2} m, σ deflection {:.2} m; the surrogate on the same draws: {a} CEP {:.2} m, σ deflection {:.2} m; {b} CEP {:.2} m, σ deflection {:.2} m.",
             f.compliant.cep_m,
             f.compliant.sigma_range_m,
             f.compliant.sigma_deflection_m,
@@ -546,12 +624,14 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
             f.compliant_surrogate.cep_m,
             f.compliant_surrogate.sigma_deflection_m,
             f.rigid_surrogate.cep_m,
-            f.rigid_surrogate.sigma_deflection_m
+            f.rigid_surrogate.sigma_deflection_m,
+            a = sides.a,
+            b = sides.b
         );
     }
     if let Some(b) = &result.budget {
         let _ = writeln!(md);
-        md.push_str(&budget_markdown(b));
+        md.push_str(&budget_markdown(b, &sides));
     }
     let _ = writeln!(
         md,
@@ -560,7 +640,7 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
     if !result.failures.is_empty() {
         let _ = writeln!(
             md,
-            "## Failed samples\n\n| sample | launcher | reason |\n|---|---|---|"
+            "## Failed samples\n\n| sample | side | reason |\n|---|---|---|"
         );
         for fl in result.failures.iter().take(50) {
             let _ = writeln!(
@@ -632,6 +712,7 @@ pub fn scatter_svg(
     let rp: Vec<[f64; 2]> = r.iter().take(SCATTER_MAX).map(rel_r).collect();
     let cs = &result.compliant.stats;
     let rs = &result.rigid.stats;
+    let sides = result.identity.sides();
     let c_mpi = rel_c(&cs.mpi_m);
     let r_mpi = rel_r(&rs.mpi_m);
     let mut curves: Vec<Curve> = Vec::new();
@@ -639,26 +720,26 @@ pub fn scatter_svg(
     let orange = RGBColor(255, 127, 14);
     for (k, name) in [(1.0, "1σ"), (2.0, "2σ"), (3.0, "3σ")] {
         curves.push((
-            format!("compliant {name} ellipse"),
+            format!("{} {name} ellipse", sides.a),
             blue,
             ellipse_points(c_mpi, &cs.ellipse, k),
             false,
         ));
         curves.push((
-            format!("rigid {name} ellipse"),
+            format!("{} {name} ellipse", sides.b),
             orange,
             ellipse_points(r_mpi, &rs.ellipse, k),
             false,
         ));
     }
     curves.push((
-        "compliant CEP circle".into(),
+        format!("{} CEP circle", sides.a),
         blue,
         circle_points(c_mpi, cs.cep_m),
         true,
     ));
     curves.push((
-        "rigid CEP circle".into(),
+        format!("{} CEP circle", sides.b),
         orange,
         circle_points(r_mpi, rs.cep_m),
         true,
@@ -690,7 +771,7 @@ pub fn scatter_svg(
     let (x0, x1, y0, y1) = (xc - half, xc + half, yc - half, yc + half);
     let mut buf = String::new();
     let title = format!(
-        "Impacts about each launcher's nominal point ({} of {} rounds shown)",
+        "Impacts about each side's nominal point ({} of {} rounds shown)",
         cp.len(),
         c.len()
     );
@@ -717,13 +798,13 @@ pub fn scatter_svg(
                 rp.iter()
                     .map(|p| Circle::new((p[1], p[0]), 2, orange.mix(0.5).filled())),
             )?
-            .label("rigid reference")
+            .label(sides.b_long.as_str())
             .legend(move |(x, y)| Circle::new((x + 9, y), 4, orange.filled()));
             ctx.draw_series(
                 cp.iter()
                     .map(|p| Circle::new((p[1], p[0]), 2, blue.mix(0.5).filled())),
             )?
-            .label("compliant launcher")
+            .label(sides.a_long.as_str())
             .legend(move |(x, y)| Circle::new((x + 9, y), 4, blue.filled()));
             for (i, (name, color, pts, dashed)) in curves.iter().enumerate() {
                 let width = if i < 2 { 2 } else { 1 };
@@ -768,6 +849,7 @@ pub fn scatter_svg(
 
 pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
     let conv = &result.convergence;
+    let sides = result.identity.sides();
     let band =
         |name: &str,
          series: usize,
@@ -788,7 +870,10 @@ pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
             points: conv.iter().map(|c| (c.n as f64, g(c).value)).collect(),
         };
     Chart {
-        title: "CEP and σ against the number of rounds flown (compliant launcher)".into(),
+        title: format!(
+            "CEP and σ against the number of rounds flown ({})",
+            sides.a_long
+        ),
         x_label: "rounds flown".into(),
         y_label: "m".into(),
         series: vec![
@@ -797,7 +882,7 @@ pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
             line("σ deflection", |c| c.sigma_deflection_m),
         ],
         hlines: vec![(
-            "CEP, rigid reference (all rounds)".into(),
+            format!("CEP, {} (all rounds)", sides.b_long),
             result.rigid.stats.cep_m,
         )],
         vlines: Vec::new(),
@@ -850,20 +935,21 @@ pub fn histogram_chart(result: &MonteCarloResult, records: &[SampleRecord], axis
     };
     let bins = ((c.len() as f64).sqrt() as usize).clamp(10, 60);
     let what = if axis == 0 { "range" } else { "deflection" };
+    let sides = result.identity.sides();
     Chart {
         title: format!(
-            "{} of the impacts from each launcher's nominal point",
+            "{} of the impacts from each side's nominal point",
             if axis == 0 { "Range" } else { "Deflection" }
         ),
         x_label: format!("{what}, m"),
         y_label: "rounds per bin".into(),
         series: vec![
             Series {
-                name: "compliant launcher".into(),
+                name: sides.a_long.clone(),
                 points: histogram(&cv, lo, hi, bins),
             },
             Series {
-                name: "rigid reference".into(),
+                name: sides.b_long.clone(),
                 points: histogram(&rv, lo, hi, bins),
             },
         ],
@@ -885,7 +971,7 @@ pub fn files(
     let mut v = vec![
         (
             "samples.csv".to_string(),
-            samples_csv(spec, records)?.into_bytes(),
+            samples_csv(spec, records, &result.identity.sides())?.into_bytes(),
         ),
         ("montecarlo.json".to_string(), to_json(result)?.into_bytes()),
         (

@@ -368,7 +368,7 @@ fn montecarlo_sections(md: &mut String, obj: &Objective, report: &SolveReport) {
         montecarlo_table(md, m);
         if let Some(b) = &m.budget {
             md.push_str(
-                &super::montecarlo::budget_markdown(b)
+                &super::montecarlo::budget_markdown(b, &m.identity.sides())
                     .replace("## Error budget", "### Error budget at the optimum"),
             );
         }

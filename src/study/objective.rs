@@ -842,7 +842,7 @@ impl ScenarioObjective {
         let paired = Paired {
             compliant: &yc,
             rigid: &yr,
-            aim,
+            aims: [aim; 2],
             surrogate: maps.as_ref().map(|(ch, rh, cref, rmap)| Surrogate {
                 compliant: ch,
                 rigid: rh,

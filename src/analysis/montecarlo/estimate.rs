@@ -62,8 +62,9 @@ fn moments(p: &[[f64; 2]]) -> [f64; 5] {
 pub struct Paired<'a> {
     pub compliant: &'a [[f64; 2]],
     pub rigid: &'a [[f64; 2]],
-    /// The aim: both CEPs about the aim are about it.
-    pub aim: [f64; 2],
+    /// The aims of the two sides (the CEPs about the aim): the same point, the rigid
+    /// nominal, unless the second side is a `--versus` variant with its own.
+    pub aims: [[f64; 2]; 2],
     pub surrogate: Option<Surrogate<'a>>,
     /// The scramble of each flown sample and the number of scrambles (Sobol' sampling).
     pub scrambles: Option<(Vec<usize>, usize)>,
@@ -93,30 +94,31 @@ impl Paired<'_> {
         // A smoothed replicate takes its CEPs from the jittered points below: here the
         // moments only.
         let smoothed = smooth.is_some() && idx.is_some();
-        let stats = |p: &[[f64; 2]]| {
+        let stats = |p: &[[f64; 2]], aim: [f64; 2]| {
             if smoothed {
                 moments(p)
             } else {
-                Statistic::all(p, self.aim)
+                Statistic::all(p, aim)
             }
         };
-        let mut c = stats(&yc);
-        let mut r = stats(&yr);
+        let [aim_a, aim_b] = self.aims;
+        let mut c = stats(&yc, aim_a);
+        let mut r = stats(&yr, aim_b);
         let hats = self
             .surrogate
             .as_ref()
             .map(|s| (pick(s.compliant), pick(s.rigid)));
         let (mut ch, mut rh) = match &hats {
-            Some((hc, hr)) => (stats(hc), stats(hr)),
+            Some((hc, hr)) => (stats(hc, aim_a), stats(hr, aim_b)),
             None => ([0.0; 5], [0.0; 5]),
         };
         if let (Some((sm, k)), Some(i)) = (smooth, idx) {
             let (bc, br) = sm.jittered(i, k);
-            let ceps = |pts: &[[f64; 2]]| {
+            let ceps = |pts: &[[f64; 2]], aim: [f64; 2]| {
                 let (m, _) = super::stats::mean_cov(pts);
                 [
                     super::stats::median_radius(pts, m, 0.5),
-                    super::stats::median_radius(pts, self.aim, 0.5),
+                    super::stats::median_radius(pts, aim, 0.5),
                 ]
             };
             let set = |out: &mut [f64; 5], v: [f64; 2]| {
@@ -125,8 +127,8 @@ impl Paired<'_> {
             };
             match &hats {
                 None => {
-                    set(&mut c, ceps(&bc));
-                    set(&mut r, ceps(&br));
+                    set(&mut c, ceps(&bc, aim_a));
+                    set(&mut r, ceps(&br, aim_b));
                 }
                 Some((hc, hr)) => {
                     // The smoothed surrogate carries each sample's own residual y − ŷ.
@@ -136,10 +138,10 @@ impl Paired<'_> {
                             .map(|(b, (y, h))| [b[0] + y[0] - h[0], b[1] + y[1] - h[1]])
                             .collect()
                     };
-                    set(&mut c, ceps(&plus(&bc, &yc, hc)));
-                    set(&mut r, ceps(&plus(&br, &yr, hr)));
-                    set(&mut ch, ceps(&bc));
-                    set(&mut rh, ceps(&br));
+                    set(&mut c, ceps(&plus(&bc, &yc, hc), aim_a));
+                    set(&mut r, ceps(&plus(&br, &yr, hr), aim_b));
+                    set(&mut ch, ceps(&bc, aim_a));
+                    set(&mut rh, ceps(&br, aim_b));
                 }
             }
         }

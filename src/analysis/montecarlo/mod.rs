@@ -64,6 +64,51 @@ pub struct RunIdentity {
     /// once (every ratio is 1 by construction).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub rigid_is_compliant: bool,
+    /// The run compares the problem with a variant (`--versus`), flown in place of the rigid
+    /// twin: every "rigid" quantity of the records is the variant's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub versus: Option<Versus>,
+}
+
+/// The variant of a `--versus` run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Versus {
+    /// The overrides that make the variant from the problem, "KEY=VALUE" as given.
+    pub overrides: Vec<String>,
+    /// The variant problem's hash.
+    pub problem_hash: String,
+}
+
+/// What the two sides of a run are called: the compliant launcher and its rigid reference, or
+/// the base problem and its `--versus` variant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sides {
+    /// Short names ("compliant", "rigid"; "base", "variant").
+    pub a: &'static str,
+    pub b: &'static str,
+    /// Names for a table's head or a figure's legend.
+    pub a_long: String,
+    pub b_long: String,
+}
+
+impl RunIdentity {
+    /// The names of the run's two sides.
+    pub fn sides(&self) -> Sides {
+        match &self.versus {
+            None => Sides {
+                a: "compliant",
+                b: "rigid",
+                a_long: "compliant launcher".into(),
+                b_long: "rigid reference".into(),
+            },
+            Some(v) => Sides {
+                a: "base",
+                b: "variant",
+                a_long: "base (the problem as given)".into(),
+                b_long: format!("variant ({})", v.overrides.join(", ")),
+            },
+        }
+    }
 }
 
 /// A statistic in angular form: metres over the nominal range.
@@ -253,7 +298,7 @@ pub fn cep_ratio(records: &[SampleRecord], nominal: &Nominal, b: &Bootstrap) -> 
     Paired {
         compliant: &c,
         rigid: &r,
-        aim: nominal.rigid_m,
+        aims: nominal.aims(),
         surrogate: None,
         scrambles: None,
         cluster: b.cluster,
@@ -300,8 +345,10 @@ impl MonteCarloResult {
         let too_many_failures =
             done > 0 && failures.len() as f64 > identity.max_failure_fraction * done as f64;
         // Both launchers are laid on the same aim: the rigid reference's nominal point (the
-        // nominal arguments of a bootstrap serve the CEP about the aim only).
-        let aim = nominal.rigid_m;
+        // nominal arguments of a bootstrap serve the CEP about the aim only); a variant on its
+        // own rigid nominal point.
+        let aims = nominal.aims();
+        let aim = aims[0];
         let spec = &identity.dispersion;
         let cv = spec.estimator == Estimator::ControlVariate;
         let linear = identity.linear.as_ref();
@@ -321,7 +368,7 @@ impl MonteCarloResult {
         let paired = |k: usize| Paired {
             compliant: &c[..k],
             rigid: &r[..k],
-            aim,
+            aims,
             surrogate: match (cv, linear) {
                 (true, Some(l)) => Some(Surrogate {
                     compliant: &ch[..k],
@@ -364,11 +411,11 @@ impl MonteCarloResult {
             })
             .collect();
         let plain_c = PatternStats::of(&c, nominal.compliant_m, aim);
-        let plain_r = PatternStats::of(&r, nominal.rigid_m, aim);
+        let plain_r = PatternStats::of(&r, nominal.rigid_m, aims[1]);
         let (stats_c, stats_r, flown) = match (cv, linear) {
             (true, Some(l)) => {
                 let hc = PatternStats::of(&ch, nominal.compliant_m, aim);
-                let hr = PatternStats::of(&rh, nominal.rigid_m, aim);
+                let hr = PatternStats::of(&rh, nominal.rigid_m, aims[1]);
                 (
                     estimate::corrected(&plain_c, &hc, &l.compliant_reference),
                     estimate::corrected(&plain_r, &hr, &l.rigid_reference),

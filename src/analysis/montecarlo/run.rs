@@ -68,12 +68,25 @@ pub struct SampleRecord {
 
 /// The nominal end points: perfect rockets (no imperfection, no draws) from each launcher,
 /// averaged over the rounds of a ripple; and the nominal range that turns metres into angles.
+/// With a `--versus` variant the second side is the variant's own nominal.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Nominal {
     pub compliant_m: [f64; 2],
     pub rigid_m: [f64; 2],
     /// Distance from the launcher to the compliant nominal point, m.
     pub range_m: f64,
+    /// With a variant: each side's aim, its own rigid launcher's nominal point (a variant with
+    /// another motor or another elevation has its own firing table). Without, both sides are
+    /// laid on the rigid nominal point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aims_m: Option<[[f64; 2]; 2]>,
+}
+
+impl Nominal {
+    /// The aims of the two sides: (the problem's, the reference's).
+    pub fn aims(&self) -> [[f64; 2]; 2] {
+        self.aims_m.unwrap_or([self.rigid_m, self.rigid_m])
+    }
 }
 
 /// A problem ready for Monte Carlo: validated, its rail resolved, its nominal flown.
@@ -90,6 +103,8 @@ pub struct MonteCarlo {
     nominal: Nominal,
     /// The problem's launcher is already rigid: its rigid twin is the same flight, flown once.
     already_rigid: bool,
+    /// The `--versus` variant flown in place of the rigid twin, and the overrides that make it.
+    versus: Option<(Box<MonteCarlo>, Vec<String>)>,
 }
 
 /// The end point of a round in (range, deflection) about the launcher: range along the launch
@@ -157,6 +172,7 @@ impl MonteCarlo {
             compliant_m: c,
             rigid_m: r,
             range_m: c[0].hypot(c[1]),
+            aims_m: None,
         };
         let rail_per_sample = spec.keys.iter().any(|k| k.key.starts_with("rail."));
         let already_rigid = problem.scenario.launcher.is_rigid();
@@ -170,7 +186,59 @@ impl MonteCarlo {
             azimuth_rad,
             rail_per_sample,
             nominal,
+            versus: None,
         })
+    }
+
+    /// A run comparing the problem of `doc` with the variant of `variant` (the same problem
+    /// with the overrides `overrides`, "KEY=VALUE" as given): every sample is flown on both
+    /// with the same draws (common random numbers), the variant in place of the rigid twin,
+    /// so every ratio is base / variant. The variant must draw the same inputs and end the
+    /// same way; its aim is its own rigid nominal point.
+    pub fn versus(
+        doc: &ProblemDoc,
+        variant: &ProblemDoc,
+        overrides: Vec<String>,
+    ) -> Result<MonteCarlo, AnalysisError> {
+        let mut mc = MonteCarlo::new(doc)?;
+        let what = overrides.join(", ");
+        let refuse = |why: String| AnalysisError::setting("--versus", format!("{what}: {why}"));
+        if variant.hash() == doc.hash() {
+            return Err(refuse(
+                "the variant is the problem itself (every value as the problem has it): nothing to compare".into(),
+            ));
+        }
+        let v = MonteCarlo::new(variant)?;
+        if v.problem.scenario.end != mc.problem.scenario.end {
+            return Err(refuse(
+                "the variant ends another way (end.*): the two patterns would not be comparable"
+                    .into(),
+            ));
+        }
+        if v.rounds != mc.rounds {
+            return Err(refuse(format!(
+                "the variant fires {} round(s) a salvo, the problem {}: a pair needs the same rounds",
+                v.rounds, mc.rounds
+            )));
+        }
+        if v.input_space() != mc.input_space() || v.spec != mc.spec {
+            return Err(refuse(
+                "the variant draws other inputs ([dispersion] or the rocket's own imperfection): both sides fly one drawn lot (common random numbers); to compare two lots run montecarlo on each".into(),
+            ));
+        }
+        mc.nominal = Nominal {
+            compliant_m: mc.nominal.compliant_m,
+            rigid_m: v.nominal.compliant_m,
+            range_m: mc.nominal.range_m,
+            aims_m: Some([mc.nominal.rigid_m, v.nominal.rigid_m]),
+        };
+        mc.versus = Some((Box::new(v), overrides));
+        Ok(mc)
+    }
+
+    /// The `--versus` overrides, when the run compares the problem with a variant.
+    pub fn versus_overrides(&self) -> Option<&[String]> {
+        self.versus.as_ref().map(|(_, o)| o.as_slice())
     }
 
     pub fn spec(&self) -> &DispersionSpec {
@@ -180,6 +248,11 @@ impl MonteCarlo {
     /// The problem's launcher is already rigid (its rigid reference is the same flight).
     pub fn already_rigid(&self) -> bool {
         self.already_rigid
+    }
+
+    /// The second side is the first's own flight (an already rigid launcher and no variant).
+    fn rigid_is_compliant(&self) -> bool {
+        self.already_rigid && self.versus.is_none()
     }
 
     /// The drawn inputs of this problem.
@@ -238,17 +311,17 @@ impl MonteCarlo {
             ));
         }
         let compliant = self.side_map(&space, false)?;
-        let rigid = if self.already_rigid {
-            compliant.clone()
-        } else {
-            self.side_map(&space, true)?
+        let rigid = match &self.versus {
+            Some((v, _)) => v.side_map(&space, false)?,
+            None if self.already_rigid => compliant.clone(),
+            None => self.side_map(&space, true)?,
         };
-        let aim = self.nominal.rigid_m;
+        let [aim, aim_b] = self.nominal.aims();
         Ok(LinearModel {
             compliant_reference: compliant.reference(&space, refs, aim),
-            rigid_reference: rigid.reference(&space, refs, aim),
+            rigid_reference: rigid.reference(&space, refs, aim_b),
             reference_points: refs.map_or(0, |r| r.points),
-            rigid_is_compliant: self.already_rigid,
+            rigid_is_compliant: self.rigid_is_compliant(),
             inputs: space,
             compliant,
             rigid,
@@ -295,7 +368,11 @@ impl MonteCarlo {
             description: self.problem.description.clone(),
             warnings: self.problem.warnings.clone(),
             linear: None,
-            rigid_is_compliant: self.already_rigid,
+            rigid_is_compliant: self.rigid_is_compliant(),
+            versus: self.versus.as_ref().map(|(v, o)| super::Versus {
+                overrides: o.clone(),
+                problem_hash: v.doc.hash(),
+            }),
         }
     }
 
@@ -342,17 +419,32 @@ impl MonteCarlo {
                 reason: e.to_string(),
             },
         };
+        let first = if self.versus.is_some() {
+            "base"
+        } else {
+            "compliant"
+        };
         let sim = match self.simulator(&draw) {
             Ok(s) => s,
-            Err(e) => return fail("compliant", e),
+            Err(e) => return fail(first, e),
         };
         let compliant = match sim.ripple(index, false) {
             Ok(r) => r,
-            Err(e) => return fail("compliant", e.into()),
+            Err(e) => return fail(first, e.into()),
         };
-        // An already rigid launcher is its own rigid reference: one flight serves both.
+        // An already rigid launcher is its own rigid reference: one flight serves both. A
+        // variant flies the same draw on its own problem.
         let rigid_owned;
-        let rigid = if self.already_rigid {
+        let rigid = if let Some((v, _)) = &self.versus {
+            rigid_owned = match v.simulator(&draw) {
+                Ok(s) => match s.ripple(index, false) {
+                    Ok(r) => r,
+                    Err(e) => return fail("variant", e.into()),
+                },
+                Err(e) => return fail("variant", e),
+            };
+            &rigid_owned
+        } else if self.already_rigid {
             &compliant
         } else {
             rigid_owned = match sim.rigid().ripple(index, false) {

@@ -66,6 +66,10 @@ pub enum RawSchedule {
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct RawTvc {
+    /// `false` flies the same rocket without the controller (the nozzle fixed), so that one
+    /// key switches it off: `--set rocket.tvc.enabled=false`, `--versus rocket.tvc.enabled=false`.
+    #[serde(default = "yes")]
+    pub enabled: bool,
     pub gimbal_from_nose_m: f64,
     pub accelerometer_from_nose_m: f64,
     pub servo_time_constant_s: f64,
@@ -81,6 +85,10 @@ pub struct RawTvc {
     pub schedule: RawSchedule,
     #[serde(default = "one")]
     pub schedule_step_s: f64,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// Radulescu 2016 §9: Q = diag(0.01, 0.1, 0.1).
@@ -462,7 +470,14 @@ pub(crate) fn build(r: RawRocket, imperfection: Imperfection, base_dir: &Path) -
             .map(|h| mass_history(h, r.length_m))
             .transpose(),
     );
-    let tvc = errs.take(r.tvc.map(|t| tvc(t, r.length_m)).transpose());
+    // A controller switched off is checked as written, then left out of the rocket.
+    let tvc = errs.take(match r.tvc {
+        Some(t) => {
+            let on = t.enabled;
+            tvc(t, r.length_m).map(|t| on.then_some(t))
+        }
+        None => Ok(None),
+    });
     let aero = errs.take(length_ok.and_then(|l| aero(r.aero, l, "rocket.aero")));
     let all = (|| Some((body?, motor?, aero?, parachute?, history?, tvc?)))();
     let (
