@@ -747,6 +747,132 @@ fn bad_montecarlo_objectives_name_the_field() {
     }
 }
 
+/// Issue 22 item 1, with a Monte Carlo objective: a single-flight limit holds at a stated
+/// percentile of the drawn lot (99th by default) — the launcher deflection of the unconstrained
+/// optimum (5.3 Hz, about 3.3 mrad) over a 2.5 mrad limit moves the optimum stiffer, to where the
+/// lot's 99th percentile is within the limit; the constrained value is the build sheet's
+/// deflection line bit for bit (the same rounds), and both say which percentile they are.
+#[test]
+fn a_montecarlo_limit_holds_at_its_percentile_of_the_lot() {
+    use launchopt::optimize::DesignObjective;
+    let mut d = ProblemDoc::load(Path::new("problems/cochran1980_solve_montecarlo.toml")).unwrap();
+    for (k, v) in [
+        (
+            "design.constraints.max_launcher_deflection_rad",
+            toml::Value::Float(0.0025),
+        ),
+        ("design.montecarlo.n", toml::Value::Integer(60)),
+        ("design.samples", toml::Value::Integer(12)),
+    ] {
+        d.set_value(k, v).unwrap();
+    }
+    let obj = launchopt::study::solve::objective_of(d).unwrap();
+    let report = launchopt::study::solve::solve(
+        &obj,
+        &launchopt::optimize::Silent,
+        &AtomicBool::new(false),
+        false,
+    )
+    .unwrap();
+    let best = &report.result.best;
+    let derived = best.details.derived.unwrap();
+    assert_eq!(derived.percentile, Some(99.0));
+    assert!(
+        derived.max_launcher_deflection_rad <= 0.0025 * (1.0 + 1e-9),
+        "{derived:?}"
+    );
+    assert!(best.constraints[0] <= 1e-9 && best.value < 1.0, "{best:?}");
+    let sheet = report.build_sheet.unwrap();
+    let envelope = sheet.envelope.unwrap();
+    assert_eq!(
+        envelope.max_launcher_deflection_rad.to_bits(),
+        derived.max_launcher_deflection_rad.to_bits(),
+        "{envelope:?} vs {derived:?}"
+    );
+    let lot = envelope.lot.unwrap();
+    assert_eq!((lot.percentile, lot.rounds), (99.0, 60));
+    assert!(lot.largest_launcher_deflection_rad >= envelope.max_launcher_deflection_rad);
+    let rows = sheet.rows(launchopt::problem::AngleUnit::Mrad);
+    let line = &rows
+        .iter()
+        .find(|r| r.0 == "max launcher deflection")
+        .unwrap()
+        .1;
+    assert!(
+        line.contains("99th percentile of the 60 drawn rounds"),
+        "{line}"
+    );
+    // The unconstrained optimum's lot is over the limit: it is excluded.
+    let e = obj.evaluate(&[5.27]).unwrap();
+    assert!(e.constraints[0] > 0.0, "{:?}", e.details.derived);
+    // A lower percentile is a looser limit on the same rounds.
+    let mut d = ProblemDoc::load(Path::new("problems/cochran1980_solve_montecarlo.toml")).unwrap();
+    d.set_value(
+        "design.constraints.max_launcher_deflection_rad",
+        toml::Value::Float(0.0025),
+    )
+    .unwrap();
+    d.set_value("design.constraints.percentile", toml::Value::Float(60.0))
+        .unwrap();
+    d.set_value("design.montecarlo.n", toml::Value::Integer(60))
+        .unwrap();
+    let at60 = launchopt::study::solve::objective_of(d)
+        .unwrap()
+        .evaluate(&[5.27])
+        .unwrap()
+        .details
+        .derived
+        .unwrap();
+    assert_eq!(at60.percentile, Some(60.0));
+    assert!(
+        at60.max_launcher_deflection_rad < e.details.derived.unwrap().max_launcher_deflection_rad,
+        "{at60:?}"
+    );
+}
+
+/// A percentile outside [50, 100], on an objective that is not a Monte Carlo one, or with no
+/// single-flight limit to hold at it, is refused naming the field.
+#[test]
+fn bad_constraint_percentiles_name_the_field() {
+    for (problem, sets, expect) in [
+        (
+            "problems/cochran1980_solve_montecarlo.toml",
+            vec![
+                "design.constraints.max_launcher_deflection_rad=0.01",
+                "design.constraints.percentile=101",
+            ],
+            "outside the allowed range [50, 100]",
+        ),
+        (
+            "problems/cochran1980_solve_montecarlo.toml",
+            vec!["design.constraints.percentile=90"],
+            "no single-flight limit",
+        ),
+        (
+            "problems/cochran1980_solve_frequency.toml",
+            vec![
+                "design.constraints.max_launcher_deflection_rad=0.01",
+                "design.constraints.percentile=90",
+            ],
+            "applies to a Monte Carlo objective",
+        ),
+    ] {
+        let mut cmd = launchopt();
+        cmd.args(["solve", problem]);
+        for s in &sets {
+            cmd.args(["--set", s]);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+        assert!(
+            err.contains("design.constraints.percentile"),
+            "{sets:?}: {err}"
+        );
+        assert!(err.contains(expect), "{sets:?}: {err}");
+    }
+}
+
 /// Progress when stderr is not a terminal (a pipe here, a log under a scheduler): plain lines
 /// "montecarlo: done/total samples, elapsed s[, about … s left]", the first when a sample is
 /// done.

@@ -719,7 +719,8 @@ fn every_build_sheet_line_has_its_json_unit() {
 /// worst case (the imperfection turned to each of 12 directions and the nominal rocket): at the
 /// optimum the constrained deflection is the build sheet's, bit for bit, and it is within the
 /// limit. Before, the 4.08 Hz optimum passed a 13.5 mrad limit at 12.9 mrad while its build
-/// sheet said 14.95 mrad.
+/// sheet said 14.95 mrad; then the search skipped the basin the limit cuts (its best sample is
+/// infeasible) and returned 50 Hz, worse than rigid.
 #[test]
 fn constraints_hold_on_the_build_sheets_worst_case() {
     use launchopt::optimize::DesignObjective;
@@ -731,7 +732,7 @@ fn constraints_hold_on_the_build_sheets_worst_case() {
     .unwrap();
     let obj = objective_of(d).unwrap();
     let report =
-        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), false).unwrap();
+        launchopt::study::solve::solve(&obj, &Silent, &AtomicBool::new(false), true).unwrap();
     let best = &report.result.best;
     let derived = best.details.derived.unwrap();
     let envelope = report.build_sheet.unwrap().envelope.unwrap();
@@ -740,8 +741,27 @@ fn constraints_hold_on_the_build_sheets_worst_case() {
         envelope.max_launcher_deflection_rad.to_bits(),
         "{derived:?} vs {envelope:?}"
     );
-    assert!(derived.max_launcher_deflection_rad <= 0.0135, "{derived:?}");
-    assert!(best.constraints[0] <= 0.0, "{:?}", best.constraints);
+    // Within the search's feasibility tolerance (1e-9 of the limit): the limit is active.
+    assert!(
+        derived.max_launcher_deflection_rad <= 0.0135 * (1.0 + 1e-9),
+        "{derived:?}"
+    );
+    assert!(best.constraints[0] <= 1e-9, "{:?}", best.constraints);
+    // The constrained optimum is the stiffer edge of the unconstrained one's basin, where the
+    // deflection falls to the limit (4.37 Hz, ratio 0.70), not the rigid-like 50 Hz bound that
+    // a search skipping the infeasible basin would return.
+    assert!(
+        (4.2..4.6).contains(&best.x[0]) && best.value < 0.75,
+        "{:?} ratio {}",
+        best.x,
+        best.value
+    );
+    // Its tolerance band does not reach into the infeasible designs below it.
+    let band = report.variables[0].tolerance_band.unwrap();
+    assert!(
+        band.low >= best.x[0] - 1e-9 && band.low_at_constraint,
+        "{band:?}"
+    );
     // The unconstrained optimum (4.08 Hz) sizes the stops above the limit: it is excluded.
     let at = obj
         .evaluate(&[4.0828])

@@ -195,7 +195,13 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
                     );
                     // A band narrower than ±1 % of the value cannot be built to.
                     let half = 0.5 * (t.high - t.low);
-                    if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
+                    let limited = t.low_at_constraint || t.high_at_constraint;
+                    if limited && vr.value != 0.0 && half < 0.01 * vr.value.abs() {
+                        println!(
+                            "      warning: the optimum sits on a design limit — its tolerance band is ±{} % of the value, one end set by the limit; build toward the band's other end to keep a margin on the limit",
+                            sig(100.0 * half / vr.value.abs(), 2)
+                        );
+                    } else if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
                         println!(
                             "      warning: a knife-edge optimum — its tolerance band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
                             sig(100.0 * half / vr.value.abs(), 2)
@@ -385,7 +391,15 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     }
     if !r.constraint_names.is_empty() {
         println!("  constraints at the optimum (g ≤ 0; 0 = active):");
-        for (n, g) in r.constraint_names.iter().zip(&r.best.constraints) {
+        let derived = r.best.details.derived;
+        let text =
+            derived.map_or_else(Vec::new, |d| d.constraint_text(&obj.spec().constraints, au));
+        for (i, (n, g)) in r
+            .constraint_names
+            .iter()
+            .zip(&r.best.constraints)
+            .enumerate()
+        {
             let state = if *g > INFEASIBLE {
                 "VIOLATED"
             } else if *g > -1e-2 {
@@ -393,7 +407,13 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             } else {
                 ""
             };
-            println!("    {n:<32} {g:+.4} {state}");
+            let values = text
+                .get(i)
+                .map_or(String::new(), |(v, l)| format!("{v} (limit {l})"));
+            println!("    {n:<32} {g:+.4} {values} {state}");
+        }
+        if let Some(d) = derived {
+            println!("    values: {}", d.basis_text());
         }
         println!("    SQP polish used: {}", r.sqp_used);
     }

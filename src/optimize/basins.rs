@@ -1,5 +1,6 @@
 //! Basin identification in the global sample: with one variable, the local minima of the sample
-//! along the axis (no extra evaluations); with several, the hill–valley test (Ursem 1999): walk
+//! along the axis (no extra evaluations; one beside a better infeasible neighbour ranked by that
+//! neighbour's value, since the constrained optimum lies between them); with several, the hill–valley test (Ursem 1999): walk
 //! the better half of the samples best first, and let a sample start a new basin when the
 //! objective at the midpoint to every basin found so far is higher than at both ends.
 
@@ -35,17 +36,25 @@ pub fn identify<O: DesignObjective>(
         let mut by_x: Vec<usize> = (0..samples.len()).collect();
         by_x.sort_by(|&a, &b| samples[a].x[0].total_cmp(&samples[b].x[0]));
         let f = |k: usize| samples[by_x[k]].penalised();
-        let mut minima: Vec<usize> = (0..by_x.len())
+        // A minimum beside an infeasible neighbour that is better ranks by that neighbour's
+        // value: a limit cuts the basin off there, and the constrained optimum lies between
+        // them, on the limit (without constraints every key is the penalised value).
+        let key = |k: usize| {
+            let own = f(k);
+            [k.checked_sub(1), (k + 1 < by_x.len()).then_some(k + 1)]
+                .into_iter()
+                .flatten()
+                .map(|j| &samples[by_x[j]])
+                .filter(|e| e.max_violation() > 1e-9)
+                .map(|e| e.value)
+                .fold(own, f64::min)
+        };
+        let mut minima: Vec<(f64, usize)> = (0..by_x.len())
             .filter(|&k| (k == 0 || f(k) < f(k - 1)) && (k + 1 == by_x.len() || f(k) <= f(k + 1)))
-            .map(|k| by_x[k])
+            .map(|k| (key(k), by_x[k]))
             .collect();
-        minima.sort_by(|&a, &b| {
-            samples[a]
-                .penalised()
-                .total_cmp(&samples[b].penalised())
-                .then(a.cmp(&b))
-        });
-        seeds = minima.into_iter().take(max_basins).collect();
+        minima.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        seeds = minima.into_iter().take(max_basins).map(|m| m.1).collect();
         return Ok((seeds, false));
     }
     for &i in order.iter().take(samples.len().div_ceil(2)) {

@@ -38,7 +38,9 @@ impl LocalOptimum {
 /// Refine the basins seeded by `seeds` (indices into `samples`, best first). Basins worse than
 /// the reference value 1 (a launcher that does not help, constraints aside) are reported as
 /// sampled, not refined, unless `settings.refine_all_basins`: the evaluations go to the basins a
-/// designer can use; the best basin is always refined. Returns the optima and whether a stop
+/// designer can use; the best basin is always refined, and so is a one-variable basin whose
+/// bracketing neighbour is infeasible but better than 1 (a limit cuts the gain off there: the
+/// constrained optimum lies on the boundary between them). Returns the optima and whether a stop
 /// request cut the refinement short.
 pub fn refine<O: DesignObjective>(
     ev: &Evaluator<'_, O>,
@@ -53,7 +55,8 @@ pub fn refine<O: DesignObjective>(
         if ev.stopped() {
             return Ok((optima, true));
         }
-        if k > 0 && samples[s].value >= 1.0 && !settings.refine_all_basins {
+        let borders_a_gain = n == 1 && infeasible_gain_beside(vars, samples, s);
+        if k > 0 && samples[s].value >= 1.0 && !settings.refine_all_basins && !borders_a_gain {
             optima.push(LocalOptimum::unrefined(&samples[s]));
             continue;
         }
@@ -89,6 +92,25 @@ pub fn refine<O: DesignObjective>(
         });
     }
     Ok((optima, false))
+}
+
+/// Whether a neighbour of sample `s` along the one variable is infeasible with a value below 1.
+fn infeasible_gain_beside<D>(vars: &[Variable], samples: &[Evaluated<D>], s: usize) -> bool {
+    let u0 = x_to_unit(vars, &samples[s].x)[0];
+    let mut left: Option<(f64, usize)> = None;
+    let mut right = left;
+    for (i, e) in samples.iter().enumerate() {
+        let u = x_to_unit(vars, &e.x)[0];
+        if u < u0 && left.is_none_or(|(l, _)| u > l) {
+            left = Some((u, i));
+        } else if u > u0 && right.is_none_or(|(r, _)| u < r) {
+            right = Some((u, i));
+        }
+    }
+    [left, right]
+        .into_iter()
+        .flatten()
+        .any(|(_, i)| samples[i].value < 1.0 && samples[i].max_violation() > 1e-9)
 }
 
 /// Brent between the seed's neighbouring samples. Brent never evaluates the bracket's ends; a

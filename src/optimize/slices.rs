@@ -4,7 +4,11 @@
 //! From a slice: the **band** about the design where the objective stays under a limit — the
 //! designs keeping most of the optimum's gain over rigid (the manufacturing tolerance band), or
 //! below the rigid reference (the favourable band) — bracketed by the slice's points and its
-//! ends then located by bisection ([`refine_band`]).
+//! ends then located by bisection ([`refine_band`]). A design that violates a constraint is
+//! outside every band: a band is what the designer may build.
+
+/// A constraint value above this (relative to its limit) makes a design infeasible.
+const FEASIBLE: f64 = 1e-9;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -16,6 +20,9 @@ use super::{DesignObjective, Evaluated};
 pub struct Slice {
     pub key: String,
     pub points: Vec<(f64, f64)>,
+    /// The points' designs that violate a constraint (their x values), outside every band.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub infeasible: Vec<f64>,
 }
 
 /// An interval of one variable about the design where the objective stays below a limit.
@@ -26,6 +33,12 @@ pub struct Band {
     /// The band reaches the variable's bound (it may extend beyond the range searched).
     pub at_min: bool,
     pub at_max: bool,
+    /// The band's low / high end is where a design constraint starts to be violated (the
+    /// objective is still under the limit beyond it).
+    #[serde(skip_serializing_if = "std::ops::Not::not", default)]
+    pub low_at_constraint: bool,
+    #[serde(skip_serializing_if = "std::ops::Not::not", default)]
+    pub high_at_constraint: bool,
 }
 
 impl Slice {
@@ -36,8 +49,9 @@ impl Slice {
         let p = &self.points;
         let (lo, hi) = self.band_indices(x, limit)?;
         let cross = |a: (f64, f64), b: (f64, f64)| {
-            // a inside (≤ limit), b outside.
-            if b.1 == a.1 {
+            // a inside (≤ limit), b outside: above the limit, or infeasible (the limit's
+            // crossing then unknown: the last point inside).
+            if b.1 == a.1 || self.is_infeasible(b.0) {
                 a.0
             } else {
                 a.0 + (limit - a.1) / (b.1 - a.1) * (b.0 - a.0)
@@ -56,6 +70,8 @@ impl Slice {
             },
             at_min: lo == 0,
             at_max: hi + 1 == p.len(),
+            low_at_constraint: lo > 0 && self.is_infeasible(p[lo - 1].0),
+            high_at_constraint: hi + 1 < p.len() && self.is_infeasible(p[hi + 1].0),
         })
     }
 
@@ -64,18 +80,24 @@ impl Slice {
     fn band_indices(&self, x: f64, limit: f64) -> Option<(usize, usize)> {
         let p = &self.points;
         let i0 = (0..p.len()).min_by(|&a, &b| (p[a].0 - x).abs().total_cmp(&(p[b].0 - x).abs()))?;
-        if p[i0].1 > limit {
+        let inside = |k: usize| p[k].1 <= limit && !self.is_infeasible(p[k].0);
+        if !inside(i0) {
             return None;
         }
         let mut lo = i0;
-        while lo > 0 && p[lo - 1].1 <= limit {
+        while lo > 0 && inside(lo - 1) {
             lo -= 1;
         }
         let mut hi = i0;
-        while hi + 1 < p.len() && p[hi + 1].1 <= limit {
+        while hi + 1 < p.len() && inside(hi + 1) {
             hi += 1;
         }
         Some((lo, hi))
+    }
+
+    /// Whether the slice's design at `x` violates a constraint.
+    pub fn is_infeasible(&self, x: f64) -> bool {
+        self.infeasible.contains(&x)
     }
 }
 
@@ -86,15 +108,16 @@ pub struct RefinedBand {
     /// The objective's slope d(objective)/dx across each located end (low, high), from the
     /// last bracket; `None` at a bound of the range, or where the outside point failed.
     pub slopes: [Option<f64>; 2],
-    /// The designs evaluated by the bisection (x, objective), to add to the slice.
-    pub points: Vec<(f64, f64)>,
+    /// The designs evaluated by the bisection (x, objective, infeasible), to add to the slice.
+    pub points: Vec<(f64, f64, bool)>,
 }
 
 /// The band of `slice` about the design `x` (variable `i`) where the objective is ≤ `limit`,
 /// each end that is not on a bound located by bisection between the slice points that bracket
 /// it until the bracket is no wider than `tol` (or adjacent grid values), then placed by linear
-/// interpolation inside that last bracket. A design that cannot be evaluated counts as outside
-/// the band. The two ends are bisected in parallel.
+/// interpolation inside that last bracket. A design that cannot be evaluated, or violates a
+/// constraint, counts as outside the band. The two ends are bisected in parallel. Returns the
+/// designs flown with their feasibility.
 pub fn refine_band<O: DesignObjective>(
     objective: &O,
     x: &[f64],
@@ -105,13 +128,22 @@ pub fn refine_band<O: DesignObjective>(
 ) -> Option<RefinedBand> {
     let (lo, hi) = slice.band_indices(x[i], limit)?;
     let p = &slice.points;
-    let end = |inside: usize, outside: Option<usize>| -> (f64, Option<f64>, Vec<(f64, f64)>) {
+    let end = |inside: usize, outside: Option<usize>| -> End {
         match outside {
-            None => (p[inside].0, None, Vec::new()),
-            Some(o) => bisect_end(objective, x, i, p[inside], p[o], limit, tol),
+            None => (p[inside].0, None, Vec::new(), false),
+            Some(o) => bisect_end(
+                objective,
+                x,
+                i,
+                p[inside],
+                p[o],
+                slice.is_infeasible(p[o].0),
+                limit,
+                tol,
+            ),
         }
     };
-    let ((low, s_low, mut pts), (high, s_high, pts_high)) = rayon::join(
+    let ((low, s_low, mut pts, low_c), (high, s_high, pts_high, high_c)) = rayon::join(
         || end(lo, lo.checked_sub(1)),
         || end(hi, (hi + 1 < p.len()).then_some(hi + 1)),
     );
@@ -122,11 +154,17 @@ pub fn refine_band<O: DesignObjective>(
             high,
             at_min: lo == 0,
             at_max: hi + 1 == p.len(),
+            low_at_constraint: low_c,
+            high_at_constraint: high_c,
         },
         slopes: [s_low, s_high],
         points: pts,
     })
 }
+
+/// A located band end: where, the objective's slope across it, the designs flown (x,
+/// objective, infeasible) and whether a violated constraint (not the limit) bounds it.
+type End = (f64, Option<f64>, Vec<(f64, f64, bool)>, bool);
 
 /// One band end between `inside` (objective ≤ `limit`) and `outside`: the bracket shrunk until
 /// it is no wider than `tol`, then the crossing interpolated in it; with the slope there and the
@@ -135,20 +173,26 @@ pub fn refine_band<O: DesignObjective>(
 /// TOMS 47: interpolate, truncate, project; κ₁ = 0.2, κ₂ = 2, n₀ = 1): never more evaluations
 /// than bisection plus one, far fewer on a smooth curve. Every evaluation keeps the bracket
 /// (inside ≤ limit < outside); a design that cannot be evaluated is outside.
+#[allow(clippy::too_many_arguments)]
 fn bisect_end<O: DesignObjective>(
     objective: &O,
     x: &[f64],
     i: usize,
     inside: (f64, f64),
     outside: (f64, f64),
+    outside_infeasible: bool,
     limit: f64,
     tol: f64,
-) -> (f64, Option<f64>, Vec<(f64, f64)>) {
+) -> End {
     let v = &objective.variables()[i];
     let (x0, span) = (inside.0, outside.0 - inside.0);
     // In u = (x − x0)/span the bracket is [ua, ub] ⊂ [0, 1] with g = objective − limit
     // ≤ 0 at ua and > 0 at ub.
     let (mut ua, mut ga, mut ub, mut gb) = (0.0f64, inside.1 - limit, 1.0f64, outside.1 - limit);
+    let mut b_infeasible = outside_infeasible;
+    if outside_infeasible {
+        gb = f64::INFINITY;
+    }
     let eps = 0.5 * tol / span.abs();
     let n_max = ((1.0 / (2.0 * eps)).log2().ceil().max(0.0) as i32) + 1;
     let mut flown = Vec::new();
@@ -185,26 +229,29 @@ fn bisect_end<O: DesignObjective>(
         match objective
             .evaluate(&pt)
             .ok()
-            .map(|e| e.value)
-            .filter(|f| f.is_finite())
+            .map(|e| (e.value, e.max_violation() > FEASIBLE))
+            .filter(|(f, _)| f.is_finite())
         {
-            Some(f) => {
-                flown.push((m, f));
-                if f <= limit {
+            Some((f, infeasible)) => {
+                flown.push((m, f, infeasible));
+                if infeasible {
+                    // Outside, at an unknown distance from the limit: plain bisection.
+                    (ub, gb, b_infeasible) = (um, f64::INFINITY, true);
+                } else if f <= limit {
                     (ua, ga) = (um, f - limit);
                 } else {
-                    (ub, gb) = (um, f - limit);
+                    (ub, gb, b_infeasible) = (um, f - limit, false);
                 }
             }
-            None => (ub, gb) = (um, f64::INFINITY),
+            None => (ub, gb, b_infeasible) = (um, f64::INFINITY, false),
         }
     }
     let (xa, xb) = (x0 + span * ua, x0 + span * ub);
     if !gb.is_finite() || gb == ga {
-        return (xa, None, flown);
+        return (xa, None, flown, b_infeasible);
     }
     let at = xa + (-ga) / (gb - ga) * (xb - xa);
-    (at, Some((gb - ga) / (xb - xa)), flown)
+    (at, Some((gb - ga) / (xb - xa)), flown, false)
 }
 
 /// Slices through `x` of every variable: `across` points over the whole range and, with
@@ -227,11 +274,11 @@ pub fn slices<O: DesignObjective>(
         .map(|(i, v)| {
             let range = v.max - v.min;
             let n = across.max(2) - 1;
-            let on_line: Vec<(f64, f64)> = known
+            let on_line: Vec<(f64, f64, bool)> = known
                 .iter()
                 .filter(|e| e.value.is_finite() && e.x.len() == x.len())
                 .filter(|e| (0..x.len()).all(|j| j == i || e.x[j] == x[j]))
-                .map(|e| (e.x[i], e.value))
+                .map(|e| (e.x[i], e.value, e.max_violation() > FEASIBLE))
                 .collect();
             let spacing = range / n as f64;
             // The bounds always: a band reaches one only if the slice does.
@@ -251,23 +298,75 @@ pub fn slices<O: DesignObjective>(
             xs.sort_by(f64::total_cmp);
             xs.dedup();
             xs.retain(|g| on_line.iter().all(|p| p.0 != *g));
-            let mut points: Vec<(f64, f64)> = xs
+            let mut points: Vec<(f64, f64, bool)> = xs
                 .par_iter()
                 .filter_map(|&xi| {
                     let mut p = x.to_vec();
                     p[i] = xi;
-                    objective.evaluate(&p).ok().map(|e| (e.x[i], e.value))
+                    objective
+                        .evaluate(&p)
+                        .ok()
+                        .map(|e| (e.x[i], e.value, e.max_violation() > FEASIBLE))
                 })
                 .collect();
             points.extend(on_line);
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            points.dedup_by(|a, b| a.0 == b.0);
-            Slice {
+            let mut s = Slice {
                 key: v.key.clone(),
-                points,
-            }
+                points: Vec::new(),
+                infeasible: Vec::new(),
+            };
+            s.add(points);
+            s
         })
         .collect()
+}
+
+impl Slice {
+    /// Add designs (x, objective, infeasible) to the slice, kept in order of x, one per x.
+    pub fn add(&mut self, more: impl IntoIterator<Item = (f64, f64, bool)>) {
+        for (x, f, bad) in more {
+            self.points.push((x, f));
+            if bad {
+                self.infeasible.push(x);
+            }
+        }
+        self.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self.points.dedup_by(|a, b| a.0 == b.0);
+        self.infeasible.sort_by(f64::total_cmp);
+        self.infeasible.dedup();
+    }
+}
+
+#[cfg(test)]
+mod tests_infeasible {
+    use super::*;
+    use crate::optimize::testing::{var, Analytic};
+
+    /// f = (x − 5)² with the limit x ≥ 4.3 (g = (4.3 − x)/4.3): the band f ≤ 4 of [3, 7] is
+    /// cut at the limit, located by bisection to the tolerance, and no infeasible design is
+    /// inside it.
+    #[test]
+    fn a_band_stops_where_a_constraint_is_violated() {
+        let obj = Analytic {
+            vars: vec![var("x", 0.0, 10.0)],
+            m: 1,
+            f: |p: &[f64]| ((p[0] - 5.0) * (p[0] - 5.0), vec![(4.3 - p[0]) / 4.3]),
+        };
+        let s = &slices(&obj, &[5.0], 11, false, &[])[0];
+        assert!(s.is_infeasible(4.0) && !s.is_infeasible(5.0), "{s:?}");
+        let b = s.band(5.0, 4.0).unwrap();
+        assert_eq!(
+            (b.low, b.high),
+            (5.0, 7.0),
+            "unrefined: the last feasible point"
+        );
+        let r = refine_band(&obj, &[5.0], 0, s, 4.0, 0.05).unwrap();
+        assert!(r.band.low >= 4.3 && r.band.low < 4.35, "{:?}", r.band);
+        assert!((r.band.high - 7.0).abs() < 0.05, "{:?}", r.band);
+        assert!(r.slopes[0].is_none());
+        assert!(r.band.low_at_constraint && !r.band.high_at_constraint);
+        assert!(b.low_at_constraint && !b.high_at_constraint);
+    }
 }
 
 #[cfg(test)]

@@ -29,7 +29,7 @@ use tables::dispersion::{key_distribution, key_tolerance, RawKey};
 use tables::launcher::RawLauncher;
 pub use tables::sections::{
     AnalysisSection, AngleUnit, DesignBasis, DesignSection, DesignVariable, RawConstraints,
-    RawReport as ReportSection,
+    RawReport as ReportSection, DEFAULT_CONSTRAINT_PERCENTILE,
 };
 
 /// A parsed, not yet validated problem document.

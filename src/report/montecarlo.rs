@@ -72,6 +72,9 @@ pub fn samples_csv(
             "eog_psi_rate_radps",
             "eog_speed_mps",
             "eog_spin_hz",
+            "max_launcher_angle_rad",
+            "max_launcher_rate_radps",
+            "max_tipoff_angle_rad",
             "failure",
         ]
         .iter()
@@ -99,6 +102,9 @@ pub fn samples_csv(
                             o.eog.psi_rate_radps,
                             o.eog.speed_mps,
                             o.eog.spin_hz,
+                            o.eog.max_launcher_angle_rad,
+                            o.eog.max_launcher_rate_radps,
+                            o.eog.max_tipoff_angle_rad,
                         ]
                         .into_iter()
                         .map(f),
@@ -112,7 +118,7 @@ pub fn samples_csv(
                     let mut row = vec![rec.index.to_string(), j.to_string(), "failed".into()];
                     row.extend(launch.iter().cloned());
                     row.extend(round_values(d).into_iter().map(f));
-                    row.extend(std::iter::repeat_n(String::new(), 11));
+                    row.extend(std::iter::repeat_n(String::new(), 14));
                     row.push(format!("{launcher}: {reason}"));
                     w.write_record(&row)?;
                 }

@@ -208,12 +208,24 @@ pub fn write_all(
     } else {
         let _ = writeln!(
             md,
-            "| constraint | g (≤ 0 satisfied; 0 = active) |\n|---|---|"
+            "| constraint | value | limit | g (≤ 0 satisfied; 0 = active) |\n|---|---|---|---|"
         );
-        for (n, g) in r.constraint_names.iter().zip(&r.best.constraints) {
-            let _ = writeln!(md, "| {n} | {g:+.4} |");
+        let text = r
+            .best
+            .details
+            .derived
+            .map_or_else(Vec::new, |d| d.constraint_text(&obj.spec().constraints, au));
+        for (i, (n, g)) in r
+            .constraint_names
+            .iter()
+            .zip(&r.best.constraints)
+            .enumerate()
+        {
+            let (v, l) = text.get(i).cloned().unwrap_or_default();
+            let _ = writeln!(md, "| {n} | {v} | {l} | {g:+.4} |");
         }
         if let Some(d) = &r.best.details.derived {
+            let _ = writeln!(md, "\nThe values are {}.", d.basis_text());
             let (a, l) = (au.per_rad(), au.label());
             let _ = writeln!(md, "\nDerived: max launcher deflection {} {l}, max launcher rate {} {l}/s, EOG speed {:.2} m/s, max tip-off angle {} {l}, max stiffness {} N·m/rad. SQP polish used: {}.\n", sig(a * d.max_launcher_deflection_rad, 4), sig(a * d.max_launcher_rate_radps, 4), d.eog_speed_mps, sig(a * d.max_tipoff_angle_rad, 4), sig(d.max_stiffness_nm_per_rad, 4), r.sqp_used);
         }
@@ -817,7 +829,7 @@ fn optimum_table(
     }
     let _ = writeln!(
         md,
-        "\nThe tolerance band holds the designs that keep at least {:.0} % of the optimum's gain over the rigid reference; each band's ends are located by bisection to {} % of the variable's range, the others held at the optimum.{}",
+        "\nThe tolerance band holds the designs that keep at least {:.0} % of the optimum's gain over the rigid reference; each band's ends are located by bisection to {} % of the variable's range, the others held at the optimum; a design that violates a constraint is outside every band.{}",
         100.0 * crate::study::solve::GAIN_KEPT,
         100.0 * crate::study::solve::BAND_RESOLUTION,
         if report.variables.iter().any(|v| v.band_intervals.is_some()) {
@@ -843,12 +855,24 @@ pub fn tolerance_heading(report: &SolveReport) -> String {
 }
 
 /// "low … high" of a band to 4 significant figures, with each end's interval in brackets when
-/// given ([`crate::study::solve::VariableReport::band_intervals`]).
+/// given ([`crate::study::solve::VariableReport::band_intervals`]) and a note on an end that a
+/// constraint sets.
 pub fn band_text(b: &crate::optimize::slices::Band, iv: Option<[Option<[f64; 2]>; 2]>) -> String {
-    let end = |x: f64, i: Option<[f64; 2]>| match i {
-        Some([lo, hi]) => format!("{} [{}, {}]", sig(x, 4), sig(lo, 4), sig(hi, 4)),
-        None => sig(x, 4),
+    let end = |x: f64, i: Option<[f64; 2]>, limited: bool| {
+        let v = match i {
+            Some([lo, hi]) => format!("{} [{}, {}]", sig(x, 4), sig(lo, 4), sig(hi, 4)),
+            None => sig(x, 4),
+        };
+        if limited {
+            format!("{v} (a design constraint's limit)")
+        } else {
+            v
+        }
     };
     let [il, ih] = iv.unwrap_or([None, None]);
-    format!("{} … {}", end(b.low, il), end(b.high, ih))
+    format!(
+        "{} … {}",
+        end(b.low, il, b.low_at_constraint),
+        end(b.high, ih, b.high_at_constraint)
+    )
 }

@@ -61,13 +61,53 @@ pub struct BuildSheet {
     pub static_sag_rad: Option<f64>,
 }
 
-/// The worst case over the imperfection direction (the file's imperfection turned by β).
+/// The worst case over the imperfection direction (the file's imperfection turned by β), or
+/// with a Monte Carlo objective a percentile of the drawn lot's rounds beside their largest.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Envelope {
     pub max_launcher_deflection_rad: f64,
     pub max_launcher_rate_radps: f64,
-    /// Directions flown, evenly spaced over 360°.
+    /// Directions flown, evenly spaced over 360° (0 for a drawn lot).
     pub directions: usize,
+    /// The drawn lot's percentile the two values above are (a Monte Carlo objective).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lot: Option<LotEnvelope>,
+}
+
+/// The launcher's loads over a drawn lot.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LotEnvelope {
+    pub percentile: f64,
+    pub rounds: usize,
+    /// The largest of the lot.
+    pub largest_launcher_deflection_rad: f64,
+    pub largest_launcher_rate_radps: f64,
+}
+
+impl Envelope {
+    /// The loads of a drawn lot's rounds: percentile `p` and the largest.
+    pub fn of_lot(rounds: &[crate::analysis::montecarlo::run::EogRecord], p: f64) -> Envelope {
+        use crate::analysis::montecarlo::stats::quantile;
+        let col = |f: fn(&crate::analysis::montecarlo::run::EogRecord) -> f64| -> Vec<f64> {
+            rounds.iter().map(f).collect()
+        };
+        let (mut a, mut r) = (
+            col(|x| x.max_launcher_angle_rad),
+            col(|x| x.max_launcher_rate_radps),
+        );
+        let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        Envelope {
+            lot: Some(LotEnvelope {
+                percentile: p,
+                rounds: rounds.len(),
+                largest_launcher_deflection_rad: largest(&a),
+                largest_launcher_rate_radps: largest(&r),
+            }),
+            max_launcher_deflection_rad: quantile(&mut a, p / 100.0),
+            max_launcher_rate_radps: quantile(&mut r, p / 100.0),
+            directions: 0,
+        }
+    }
 }
 
 /// Directions of the build sheet's envelope (30° apart).
@@ -80,6 +120,7 @@ pub fn envelope(sim: &Simulator, n: usize) -> Result<Envelope, SimError> {
         max_launcher_deflection_rad: 0.0,
         max_launcher_rate_radps: 0.0,
         directions: n,
+        lot: None,
     };
     for f in envelope_flights(sim, n)? {
         let c = f.contact;
@@ -236,27 +277,73 @@ impl BuildSheet {
                 ),
             ));
         }
-        if let Some(e) = &self.envelope {
-            rows.push((
-                "max launcher deflection".into(),
-                format!(
-                    "{} {} (worst of {} imperfection directions and the nominal rocket: size the stops for it)",
-                    g(au.per_rad() * e.max_launcher_deflection_rad),
-                    au.label(),
-                    e.directions
-                ),
-            ));
-            rows.push((
-                "max launcher rate".into(),
-                format!(
-                    "{} {}/s (same flights: size the dampers for it)",
-                    g(au.per_rad() * e.max_launcher_rate_radps),
-                    au.label()
-                ),
-            ));
+        let a = |x: f64| g(au.per_rad() * x);
+        match (&self.envelope, self.envelope.and_then(|e| e.lot)) {
+            (Some(e), None) => {
+                rows.push((
+                    "max launcher deflection".into(),
+                    format!(
+                        "{} {} (worst of {} imperfection directions and the nominal rocket: size the stops for it)",
+                        a(e.max_launcher_deflection_rad),
+                        au.label(),
+                        e.directions
+                    ),
+                ));
+                rows.push((
+                    "max launcher rate".into(),
+                    format!(
+                        "{} {}/s (same flights: size the dampers for it)",
+                        a(e.max_launcher_rate_radps),
+                        au.label()
+                    ),
+                ));
+            }
+            (Some(e), Some(l)) => {
+                rows.push((
+                    "max launcher deflection".into(),
+                    format!(
+                        "{} {} ({} percentile of the {} drawn rounds; the largest {} {}: size the stops for it)",
+                        a(e.max_launcher_deflection_rad),
+                        au.label(),
+                        ordinal(l.percentile),
+                        l.rounds,
+                        a(l.largest_launcher_deflection_rad),
+                        au.label()
+                    ),
+                ));
+                rows.push((
+                    "max launcher rate".into(),
+                    format!(
+                        "{} {}/s ({} percentile; the largest {} {}/s: size the dampers for it)",
+                        a(e.max_launcher_rate_radps),
+                        au.label(),
+                        ordinal(l.percentile),
+                        a(l.largest_launcher_rate_radps),
+                        au.label()
+                    ),
+                ));
+            }
+            _ => {}
         }
         rows
     }
+}
+
+/// A percentile as an ordinal: 99 → "99th", 92.5 → "92.5th", 51 → "51st".
+pub fn ordinal(p: f64) -> String {
+    let s = format!("{p}");
+    let suffix = if p.fract() != 0.0 {
+        "th"
+    } else {
+        match (p as u64 % 100, p as u64 % 10) {
+            (11..=13, _) => "th",
+            (_, 1) => "st",
+            (_, 2) => "nd",
+            (_, 3) => "rd",
+            _ => "th",
+        }
+    };
+    format!("{s}{suffix}")
 }
 
 /// `x` to `n` significant figures (plain from 1e-3 to below 1e7, scientific otherwise).
@@ -292,7 +379,18 @@ fn unit_text(unit: &str) -> &str {
 
 #[cfg(test)]
 mod tests {
-    use super::{sig, unit_text};
+    use super::{ordinal, sig, unit_text};
+
+    #[test]
+    fn ordinals() {
+        assert_eq!(ordinal(99.0), "99th");
+        assert_eq!(ordinal(92.5), "92.5th");
+        assert_eq!(ordinal(51.0), "51st");
+        assert_eq!(ordinal(62.0), "62nd");
+        assert_eq!(ordinal(73.0), "73rd");
+        assert_eq!(ordinal(100.0), "100th");
+        assert_eq!(ordinal(111.0), "111th");
+    }
 
     #[test]
     fn significant_figures() {

@@ -14,6 +14,14 @@ use crate::problem::{DesignBasis, DesignSection};
 /// Constraints g(x) ≤ 0 on quantities derived from the flights of a design.
 pub type Constraints = RawConstraints;
 
+/// A limit on a quantity of each flight (not of the design alone, as the stiffness is).
+pub fn has_single_flight(c: &Constraints) -> bool {
+    c.max_launcher_deflection_rad.is_some()
+        || c.max_launcher_rate_radps.is_some()
+        || c.min_eog_speed_mps.is_some()
+        || c.max_tipoff_angle_rad.is_some()
+}
+
 /// Names of the constraints that are set, in the order the objective returns them.
 pub fn constraint_names(c: &Constraints) -> Vec<&'static str> {
     let mut v = Vec::new();
@@ -47,6 +55,9 @@ pub struct DesignSpec {
     pub constraints: Constraints,
     /// The fixed sample set of a Monte Carlo objective (`design.montecarlo.n`; 0 otherwise).
     pub montecarlo_samples: usize,
+    /// With a Monte Carlo objective, the percentile of the drawn lot its single-flight limits
+    /// hold at (`design.constraints.percentile`).
+    pub constraint_percentile: Option<f64>,
 }
 
 /// `design.montecarlo.n` when the section does not give it.
@@ -61,8 +72,9 @@ impl DesignSpec {
     ///
     /// A Monte Carlo statistic (`cep`, `sigma_range`, …) needs the problem's `[dispersion]`
     /// (`has_dispersion`) and flies the fixed sample set `design.montecarlo.n` (default 200)
-    /// for every design; it takes no direction robustness (the draws turn the imperfections)
-    /// and no single-flight constraints.
+    /// for every design; it takes no direction robustness (the draws turn the imperfections),
+    /// and its single-flight limits hold at a percentile of the drawn lot
+    /// (`design.constraints.percentile`, default 99).
     pub fn from_section(
         d: &DesignSection,
         scenario: &Scenario,
@@ -103,12 +115,20 @@ impl DesignSpec {
                     format!("'{v}' does not apply to a Monte Carlo objective: its samples draw the imperfection directions"),
                 ));
             }
-            if let Some(name) = constraint_names(&d.constraints).first() {
-                return Err(StudyError::field(
-                    &format!("design.constraints.{name}"),
-                    "is a single-flight constraint and is not available with a Monte Carlo objective",
-                ));
-            }
+        } else if d.constraints.percentile.is_some() {
+            return Err(StudyError::field(
+                "design.constraints.percentile",
+                format!(
+                    "applies to a Monte Carlo objective (the percentile of the drawn lot a limit holds at); '{}' bounds the worst of the build sheet's envelope flights",
+                    objective.name()
+                ),
+            ));
+        }
+        if d.constraints.percentile.is_some() && !has_single_flight(&d.constraints) {
+            return Err(StudyError::field(
+                "design.constraints.percentile",
+                "no single-flight limit to hold at it (max_launcher_deflection_rad, max_launcher_rate_radps, min_eog_speed_mps, max_tipoff_angle_rad)",
+            ));
         }
         if d.constraints.max_tipoff_angle_rad.is_some() && scenario.rail.tipoff_length_m == 0.0 {
             return Err(StudyError::field(
@@ -169,6 +189,11 @@ impl DesignSpec {
             } else {
                 0
             },
+            constraint_percentile: montecarlo.then(|| {
+                d.constraints
+                    .percentile
+                    .unwrap_or(crate::problem::DEFAULT_CONSTRAINT_PERCENTILE)
+            }),
         })
     }
 }

@@ -44,6 +44,126 @@ pub struct Derived {
     pub eog_speed_mps: f64,
     pub max_tipoff_angle_rad: f64,
     pub max_stiffness_nm_per_rad: f64,
+    /// With a Monte Carlo objective the single-flight quantities are this percentile of the
+    /// fixed sample set's rounds (the EOG speed its lower tail's, 100 − p), not a worst case.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub percentile: Option<f64>,
+}
+
+impl Derived {
+    /// Per-flight loads at percentile `p` of `rounds` (the EOG speed at 100 − p); the
+    /// stiffness is the design's own.
+    pub fn at_percentile(
+        rounds: &[crate::analysis::montecarlo::run::EogRecord],
+        p: f64,
+        stiffness: f64,
+    ) -> Derived {
+        use crate::analysis::montecarlo::stats::quantile;
+        let q = |f: &dyn Fn(&crate::analysis::montecarlo::run::EogRecord) -> f64, q: f64| {
+            let mut v: Vec<f64> = rounds.iter().map(f).collect();
+            quantile(&mut v, q)
+        };
+        let hi = p / 100.0;
+        Derived {
+            max_launcher_deflection_rad: q(&|r| r.max_launcher_angle_rad, hi),
+            max_launcher_rate_radps: q(&|r| r.max_launcher_rate_radps, hi),
+            eog_speed_mps: q(&|r| r.speed_mps, 1.0 - hi),
+            max_tipoff_angle_rad: q(&|r| r.max_tipoff_angle_rad, hi),
+            max_stiffness_nm_per_rad: stiffness,
+            percentile: Some(p),
+        }
+    }
+
+    /// Each set constraint's value and limit in the angle unit `au`, in
+    /// [`super::design::constraint_names`] order: ("12.9 mrad", "13.5 mrad").
+    pub fn constraint_text(
+        &self,
+        c: &super::design::Constraints,
+        au: crate::problem::AngleUnit,
+    ) -> Vec<(String, String)> {
+        let sig = |x: f64| super::buildsheet::sig(x, 4);
+        let (a, l) = (au.per_rad(), au.label());
+        let angle = |v: f64, lim: f64| {
+            (
+                format!("{} {l}", sig(a * v)),
+                format!("{} {l}", sig(a * lim)),
+            )
+        };
+        let mut v = Vec::new();
+        if let Some(lim) = c.max_launcher_deflection_rad {
+            v.push(angle(self.max_launcher_deflection_rad, lim));
+        }
+        if let Some(lim) = c.max_launcher_rate_radps {
+            v.push((
+                format!("{} {l}/s", sig(a * self.max_launcher_rate_radps)),
+                format!("{} {l}/s", sig(a * lim)),
+            ));
+        }
+        if let Some(lim) = c.min_eog_speed_mps {
+            v.push((
+                format!("{:.2} m/s", self.eog_speed_mps),
+                format!("{lim:.2} m/s"),
+            ));
+        }
+        if let Some(lim) = c.max_tipoff_angle_rad {
+            v.push(angle(self.max_tipoff_angle_rad, lim));
+        }
+        if let Some(lim) = c.max_stiffness_nm_per_rad {
+            v.push((
+                format!("{} N·m/rad", sig(self.max_stiffness_nm_per_rad)),
+                format!("{} N·m/rad", sig(lim)),
+            ));
+        }
+        v
+    }
+
+    /// What the single-flight values are over, in words.
+    pub fn basis_text(&self) -> String {
+        match self.percentile {
+            Some(p) => format!(
+                "the {} percentile of the fixed sample set's rounds (the EOG speed's: the {}), as the build sheet's loads",
+                super::buildsheet::ordinal(p),
+                super::buildsheet::ordinal(100.0 - p)
+            ),
+            None => format!(
+                "the worst of the objective's flights, the nominal rocket and {} imperfection directions, as the build sheet's loads",
+                super::buildsheet::ENVELOPE_DIRECTIONS
+            ),
+        }
+    }
+
+    /// The constraint values g ≤ 0 of `c` (relative to each limit), in
+    /// [`super::design::constraint_names`] order.
+    pub fn constraints(&self, c: &super::design::Constraints) -> Vec<f64> {
+        let mut g = Vec::new();
+        let over = |value: f64, limit: f64| (value - limit) / limit;
+        if let Some(l) = c.max_launcher_deflection_rad {
+            g.push(over(self.max_launcher_deflection_rad, l));
+        }
+        if let Some(l) = c.max_launcher_rate_radps {
+            g.push(over(self.max_launcher_rate_radps, l));
+        }
+        if let Some(l) = c.min_eog_speed_mps {
+            g.push((l - self.eog_speed_mps) / l);
+        }
+        if let Some(l) = c.max_tipoff_angle_rad {
+            g.push(over(self.max_tipoff_angle_rad, l));
+        }
+        if let Some(l) = c.max_stiffness_nm_per_rad {
+            g.push(over(self.max_stiffness_nm_per_rad, l));
+        }
+        g
+    }
+}
+
+/// The largest torsional stiffness of the simulator's free launcher axes, N·m/rad.
+fn max_stiffness(sim: &Simulator) -> f64 {
+    sim.first_chain()
+        .joints
+        .iter()
+        .filter(|j| j.free && j.stiffness > 0.0)
+        .map(|j| j.stiffness)
+        .fold(0.0, f64::max)
 }
 
 /// What a salvo design delivers: tube-exit statistics (rad, rad/s) and the launcher's modes.
@@ -437,13 +557,7 @@ impl ScenarioObjective {
                 }
             }
         };
-        let stiffness = sim
-            .first_chain()
-            .joints
-            .iter()
-            .filter(|j| j.free && j.stiffness > 0.0)
-            .map(|j| j.stiffness)
-            .fold(0.0, f64::max);
+        let stiffness = max_stiffness(&sim);
         let derived = Derived {
             max_launcher_deflection_rad: worst(&|s| s.contact.max_launcher_angle_rad),
             max_launcher_rate_radps: worst(&|s| s.contact.max_launcher_rate_radps),
@@ -453,25 +567,9 @@ impl ScenarioObjective {
                 .fold(f64::INFINITY, f64::min),
             max_tipoff_angle_rad: worst(&|s| s.contact.max_tipoff_angle_rad),
             max_stiffness_nm_per_rad: stiffness,
+            percentile: None,
         };
-        let c = &self.spec.constraints;
-        let mut g = Vec::new();
-        let over = |value: f64, limit: f64| (value - limit) / limit;
-        if let Some(l) = c.max_launcher_deflection_rad {
-            g.push(over(derived.max_launcher_deflection_rad, l));
-        }
-        if let Some(l) = c.max_launcher_rate_radps {
-            g.push(over(derived.max_launcher_rate_radps, l));
-        }
-        if let Some(l) = c.min_eog_speed_mps {
-            g.push((l - derived.eog_speed_mps) / l);
-        }
-        if let Some(l) = c.max_tipoff_angle_rad {
-            g.push(over(derived.max_tipoff_angle_rad, l));
-        }
-        if let Some(l) = c.max_stiffness_nm_per_rad {
-            g.push(over(derived.max_stiffness_nm_per_rad, l));
-        }
+        let g = derived.constraints(&self.spec.constraints);
         let ratio = measure / rigid_measure;
         if !ratio.is_finite() {
             return Err(design_error(&xs, ErrorKind::Input, format!(
@@ -652,7 +750,15 @@ impl ScenarioObjective {
             .montecarlo_at(&xs)
             .map_err(|e| design_error(&xs, e.kind(), e))?;
         let n = self.spec.montecarlo_samples;
-        let compliant = mc.side(n, false);
+        // The single-flight limits hold at a percentile of the rounds flown: their records
+        // are kept when there are limits.
+        let limits = super::design::has_single_flight(&self.spec.constraints)
+            || self.spec.constraints.max_stiffness_nm_per_rad.is_some();
+        let (compliant, loads) = if limits {
+            mc.side_with_records(n, false)
+        } else {
+            (mc.side(n, false), Vec::new())
+        };
         let (rigid, rigid_nominal) = match (self.spec.basis, &self.reference.montecarlo_side) {
             (DesignBasis::RigidReference, Some(side)) => {
                 (Arc::clone(side), self.reference.montecarlo_nominal_m)
@@ -687,15 +793,25 @@ impl ScenarioObjective {
                 stat.name()
             )));
         }
+        let derived = limits.then(|| {
+            let rounds: Vec<_> = loads.into_iter().flatten().collect();
+            let p = self
+                .spec
+                .constraint_percentile
+                .unwrap_or(crate::problem::DEFAULT_CONSTRAINT_PERCENTILE);
+            Derived::at_percentile(&rounds, p, max_stiffness(mc.simulator_base()))
+        });
         Ok(Evaluated {
             x: xs,
             value: ratio,
-            constraints: Vec::new(),
+            constraints: derived
+                .map(|d| d.constraints(&self.spec.constraints))
+                .unwrap_or_default(),
             details: DesignDetails {
                 measure,
                 rigid_measure,
                 deviation: None,
-                derived: None,
+                derived,
                 salvo: None,
                 montecarlo: Some(stats),
             },

@@ -148,10 +148,8 @@ fn variable_reports(
             };
             if let Some(s) = slices.get_mut(i) {
                 for b in tolerance.iter().chain(&favourable) {
-                    s.points.extend(b.points.iter().copied());
+                    s.add(b.points.iter().copied());
                 }
-                s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
-                s.points.dedup_by(|a, b| a.0 == b.0);
             }
             let band_intervals = half_width
                 .filter(|_| tolerance.is_some() || favourable.is_some())
@@ -270,7 +268,12 @@ pub fn solve(
     let build_sheet = if result.interrupted {
         None
     } else {
-        Some(build_sheet_at(objective, &result.best.x, &variables)?)
+        Some(build_sheet_at(
+            objective,
+            &result.best.x,
+            &variables,
+            &montecarlo_records,
+        )?)
     };
     let nominal_jump =
         if result.interrupted || !matches!(spec_objective(objective), Dispersion::Deviation(_)) {
@@ -301,20 +304,44 @@ pub fn solve(
 }
 
 /// The build sheet of the design `x`, with each frequency variable's tolerance band as a
-/// stiffness band.
+/// stiffness band; its launcher loads are the worst of the envelope flights, or with a Monte
+/// Carlo objective the drawn lot's (`records`, the optimum's Monte Carlo) at the constraints'
+/// percentile beside the largest.
 fn build_sheet_at(
     objective: &ScenarioObjective,
     x: &[f64],
     variables: &[VariableReport],
+    records: &[SampleRecord],
 ) -> Result<BuildSheet, StudyError> {
     let sim = objective.simulator_at(x)?;
     let pivot = objective.doc_at(x)?.get("launcher.pivot_to_cg_m");
     let mut sheet = BuildSheet::of(&sim, pivot)?;
-    if matches!(spec_objective(objective), Dispersion::Deviation(_)) {
-        sheet.envelope = Some(super::buildsheet::envelope(
-            &sim,
-            super::buildsheet::ENVELOPE_DIRECTIONS,
-        )?);
+    match spec_objective(objective) {
+        Dispersion::Deviation(_) => {
+            sheet.envelope = Some(super::buildsheet::envelope(
+                &sim,
+                super::buildsheet::ENVELOPE_DIRECTIONS,
+            )?);
+        }
+        Dispersion::MonteCarlo(_) => {
+            let rounds: Vec<_> = records
+                .iter()
+                .filter_map(|r| match &r.outcome {
+                    crate::analysis::montecarlo::Outcome::Flown { rounds } => Some(rounds),
+                    _ => None,
+                })
+                .flatten()
+                .map(|o| o.eog)
+                .collect();
+            if !rounds.is_empty() {
+                let p = objective
+                    .spec()
+                    .constraint_percentile
+                    .unwrap_or(crate::problem::DEFAULT_CONSTRAINT_PERCENTILE);
+                sheet.envelope = Some(super::buildsheet::Envelope::of_lot(&rounds, p));
+            }
+        }
+        Dispersion::Pattern(_) => {}
     }
     // A frequency variable's tolerance band as a stiffness band: K ∝ f² at a fixed inertia
     // (K = I (2πf)², docs/design.md §3.7).

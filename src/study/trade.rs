@@ -241,6 +241,7 @@ pub fn objective(
                 .unwrap_or(DEFAULT_MONTECARLO_SAMPLES),
             _ => 0,
         },
+        constraint_percentile: None,
     };
     ScenarioObjective::new(
         study.doc.clone(),

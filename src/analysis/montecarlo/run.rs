@@ -34,6 +34,34 @@ pub struct EogRecord {
     pub psi_rate_radps: f64,
     pub speed_mps: f64,
     pub spin_hz: f64,
+    /// The launcher's largest deflection and rate, and the largest tip-off angle, while the
+    /// round was on it (what the single-flight design limits bound).
+    #[serde(default)]
+    pub max_launcher_angle_rad: f64,
+    #[serde(default)]
+    pub max_launcher_rate_radps: f64,
+    #[serde(default)]
+    pub max_tipoff_angle_rad: f64,
+}
+
+impl EogRecord {
+    /// The record of a flown round.
+    fn of(round: &crate::sim::Round) -> EogRecord {
+        let eog = &round.trajectory.summary.eog;
+        let contact = &round.trajectory.summary.contact;
+        EogRecord {
+            t_s: eog.t_s,
+            theta_rad: round.at_eog.theta_rad,
+            psi_rad: round.at_eog.psi_rad,
+            theta_rate_radps: round.at_eog.theta_rate_radps,
+            psi_rate_radps: round.at_eog.psi_rate_radps,
+            speed_mps: eog.speed_mps,
+            spin_hz: eog.spin_hz,
+            max_launcher_angle_rad: contact.max_launcher_angle_rad,
+            max_launcher_rate_radps: contact.max_launcher_rate_radps,
+            max_tipoff_angle_rad: contact.max_tipoff_angle_rad,
+        }
+    }
 }
 
 /// One round of one sample: its end point (range, deflection) from each launcher, m.
@@ -332,6 +360,11 @@ impl MonteCarlo {
         &self.problem
     }
 
+    /// The simulator of the problem as written (no draws).
+    pub fn simulator_base(&self) -> &Simulator {
+        &self.sim
+    }
+
     pub fn nominal(&self) -> Nominal {
         self.nominal
     }
@@ -459,21 +492,10 @@ impl MonteCarlo {
             .rounds
             .iter()
             .zip(pc.iter().zip(&pr))
-            .map(|(round, (c, r))| {
-                let eog = &round.trajectory.summary.eog;
-                RoundOutcome {
-                    compliant_m: *c,
-                    rigid_m: *r,
-                    eog: EogRecord {
-                        t_s: eog.t_s,
-                        theta_rad: round.at_eog.theta_rad,
-                        psi_rad: round.at_eog.psi_rad,
-                        theta_rate_radps: round.at_eog.theta_rate_radps,
-                        psi_rate_radps: round.at_eog.psi_rate_radps,
-                        speed_mps: eog.speed_mps,
-                        spin_hz: eog.spin_hz,
-                    },
-                }
+            .map(|(round, (c, r))| RoundOutcome {
+                compliant_m: *c,
+                rigid_m: *r,
+                eog: EogRecord::of(round),
             })
             .collect();
         SampleRecord {
@@ -487,6 +509,15 @@ impl MonteCarlo {
     /// what an objective over a fixed sample set needs (the rigid side can be cached when
     /// designs share a rigid reference).
     pub fn end_points_on(&self, index: usize, rigid: bool) -> Result<Vec<[f64; 2]>, String> {
+        self.rounds_on(index, rigid).map(|(p, _)| p)
+    }
+
+    /// [`MonteCarlo::end_points_on`] with each round's record at its last contact.
+    pub fn rounds_on(
+        &self,
+        index: usize,
+        rigid: bool,
+    ) -> Result<(Vec<[f64; 2]>, Vec<EogRecord>), String> {
         let draw = self.draw(index);
         let sim = self.simulator(&draw).map_err(|e| e.to_string())?;
         let sim = if rigid && !self.already_rigid {
@@ -495,7 +526,8 @@ impl MonteCarlo {
             sim
         };
         let ripple = sim.ripple(index, false).map_err(|e| e.to_string())?;
-        Ok(points(&ripple, self.azimuth_rad))
+        let records = ripple.rounds.iter().map(EogRecord::of).collect();
+        Ok((points(&ripple, self.azimuth_rad), records))
     }
 
     /// [`MonteCarlo::end_points_on`] for samples 0 … n − 1, in parallel, in order.
@@ -504,6 +536,30 @@ impl MonteCarlo {
             .into_par_iter()
             .map(|i| self.end_points_on(i, rigid))
             .collect()
+    }
+
+    /// [`MonteCarlo::side`] with every flown round's record at its last contact (the
+    /// launcher's loads a design limit bounds), in sample order.
+    pub fn side_with_records(&self, n: usize, rigid: bool) -> (super::Side, Vec<Vec<EogRecord>>) {
+        let both: Vec<_> = (0..n)
+            .into_par_iter()
+            .map(|i| self.rounds_on(i, rigid))
+            .collect();
+        let mut side = Vec::with_capacity(n);
+        let mut records = Vec::with_capacity(n);
+        for r in both {
+            match r {
+                Ok((p, e)) => {
+                    side.push(Ok(p));
+                    records.push(e);
+                }
+                Err(e) => {
+                    side.push(Err(e));
+                    records.push(Vec::new());
+                }
+            }
+        }
+        (side, records)
     }
 
     /// The rigid reference's scenario with its rail resolved: two designs whose keys are equal

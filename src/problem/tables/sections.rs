@@ -178,7 +178,15 @@ pub struct RawConstraints {
     /// Largest torsional stiffness of any free launcher axis, N·m/rad.
     #[serde(default)]
     pub max_stiffness_nm_per_rad: Option<f64>,
+    /// With a Monte Carlo objective: the percentile of the drawn lot each single-flight limit
+    /// holds at (the lower tail's for `min_eog_speed_mps`), in [50, 100]; default
+    /// [`DEFAULT_CONSTRAINT_PERCENTILE`].
+    #[serde(default)]
+    pub percentile: Option<f64>,
 }
+
+/// `design.constraints.percentile` when a Monte Carlo objective's constraints do not give it.
+pub const DEFAULT_CONSTRAINT_PERCENTILE: f64 = 99.0;
 
 fn one_u64() -> u64 {
     1
@@ -324,6 +332,18 @@ pub(crate) fn design(r: &RawDesign) -> R<DesignSection> {
         min_eog_speed_mps: positive("min_eog_speed_mps", c.min_eog_speed_mps)?,
         max_tipoff_angle_rad: positive("max_tipoff_angle_rad", c.max_tipoff_angle_rad)?,
         max_stiffness_nm_per_rad: positive("max_stiffness_nm_per_rad", c.max_stiffness_nm_per_rad)?,
+        percentile: match c.percentile {
+            Some(p) if !(p.is_finite() && (50.0..=100.0).contains(&p)) => {
+                return Err(err(
+                    "design.constraints.percentile",
+                    format!(
+                        "value {} is outside the allowed range [50, 100] (the percentile of the drawn lot a limit holds at)",
+                        crate::problem::check::num(p)
+                    ),
+                ))
+            }
+            p => p,
+        },
     };
     Ok(DesignSection {
         basis: r.basis,
