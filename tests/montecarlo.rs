@@ -735,16 +735,22 @@ fn bad_montecarlo_objectives_name_the_field() {
             "design.robust",
         ),
     ] {
-        let mut cmd = launchopt();
-        cmd.args(["solve", problem]);
-        for s in &sets {
-            cmd.args(["--set", s]);
-        }
-        let out = cmd.output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+        let err = refused_solve(problem, &sets);
         assert!(err.contains(field), "{sets:?}: {err}");
     }
+}
+
+/// `solve problem --set …` that must exit 2: its stderr.
+fn refused_solve(problem: &str, sets: &[&str]) -> String {
+    let mut cmd = launchopt();
+    cmd.args(["solve", problem]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+    err
 }
 
 /// Issue 22 item 1, with a Monte Carlo objective: a single-flight limit holds at a stated
@@ -857,14 +863,7 @@ fn bad_constraint_percentiles_name_the_field() {
             "applies to a Monte Carlo objective",
         ),
     ] {
-        let mut cmd = launchopt();
-        cmd.args(["solve", problem]);
-        for s in &sets {
-            cmd.args(["--set", s]);
-        }
-        let out = cmd.output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+        let err = refused_solve(problem, &sets);
         assert!(
             err.contains("design.constraints.percentile"),
             "{sets:?}: {err}"
