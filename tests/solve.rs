@@ -775,11 +775,14 @@ fn constraints_hold_on_the_build_sheets_worst_case() {
 /// the launcher jump's lengths print in fixed decimals (no e-notation for a 1e-11 m zero).
 #[test]
 fn an_impact_end_shows_the_range_and_deflection_misses() {
+    let dir = tempfile::tempdir().unwrap();
     let out = Command::cargo_bin("launchopt")
         .unwrap()
         .args([
             "solve",
             "problems/cochran1980_solve_frequency.toml",
+            "--out",
+            dir.path().to_str().unwrap(),
             "--set",
             "end.condition=\"impact\"",
             "--set",
@@ -809,4 +812,31 @@ fn an_impact_end_shows_the_range_and_deflection_misses() {
         .find(|l| l.contains("launcher jump"))
         .expect("the launcher jump line");
     assert!(!jump.contains("e-"), "{jump}");
+    assert!(jump.contains("range ") && jump.contains("deflection ") && !jump.contains("ΔZ"));
+    // Each plane's RMS over the imperfection direction beside the single direction; the two
+    // angular planes' RMS make up the direction-robust measure (the shortcut's two flights
+    // against 12 directions: within 3 %).
+    assert!(
+        text.contains("each plane's RMS over 12 imperfection directions"),
+        "{text}"
+    );
+    let md = std::fs::read_to_string(dir.path().join("solve.md")).unwrap();
+    assert!(
+        md.contains("| range miss, m | deflection miss, m |"),
+        "{md}"
+    );
+    assert!(md.contains("| optimum, RMS over 12 directions |"), "{md}");
+    assert!(!md.contains("ΔZ"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("solve.json")).unwrap()).unwrap();
+    let rms = &json["plane_rms"][0];
+    let combined = rms["psi_w_rad"]
+        .as_f64()
+        .unwrap()
+        .hypot(rms["gamma_rad"].as_f64().unwrap());
+    let measure = json["result"]["best"]["measure"].as_f64().unwrap();
+    assert!(
+        (combined / measure - 1.0).abs() < 0.03,
+        "{combined} vs {measure}"
+    );
 }

@@ -17,6 +17,72 @@ use super::measure::{Measure, UnknownName};
 use crate::model::imperfection::Imperfection;
 use crate::sim::{PointSummary, SimError, Simulator, Summary};
 
+/// The flights of the imperfection turned through `n` directions: the nominal rocket first,
+/// then the file's imperfection turned by β = k·2π/n, k = 0 … n − 1 (its parts together).
+pub fn turned_flights(sim: &Simulator, n: usize) -> Result<Vec<Summary>, SimError> {
+    let base = sim.scenario().rocket.imperfection;
+    let mut out = vec![sim.nominal().run(false)?.summary];
+    let turned: Vec<Result<Summary, SimError>> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let mut s = sim.scenario().clone();
+            s.rocket.imperfection =
+                rotated(&base, 2.0 * std::f64::consts::PI * k as f64 / n as f64);
+            sim.with_scenario(s).run(false).map(|t| t.summary)
+        })
+        .collect();
+    for t in turned {
+        out.push(t?);
+    }
+    Ok(out)
+}
+
+/// Each plane's RMS deviation over the imperfection direction, from [`turned_flights`]: what
+/// one plane of the direction-robust measure is made of.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PlaneRms {
+    pub directions: usize,
+    pub psi_w_rad: f64,
+    pub gamma_rad: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    /// Along and across the launch azimuth, m.
+    pub range_m: f64,
+    pub deflection_m: f64,
+}
+
+impl PlaneRms {
+    /// RMS over `n` directions, each deviation from the nominal rocket's end point.
+    pub fn over(sim: &Simulator, n: usize) -> Result<PlaneRms, SimError> {
+        let flights = turned_flights(sim, n)?;
+        let az = sim.scenario().launch.azimuth_rad;
+        let mut sq = [0.0f64; 6];
+        for f in &flights[1..] {
+            let d = Deviation::between(&f.end, &flights[0].end, az);
+            for (s, v) in sq.iter_mut().zip([
+                d.d_psi_w_rad,
+                d.d_gamma_rad,
+                d.d_y_m,
+                d.d_z_m,
+                d.d_range_m,
+                d.d_deflection_m,
+            ]) {
+                *s += v * v;
+            }
+        }
+        let rms = sq.map(|s| (s / n.max(1) as f64).sqrt());
+        Ok(PlaneRms {
+            directions: n,
+            psi_w_rad: rms[0],
+            gamma_rad: rms[1],
+            y_m: rms[2],
+            z_m: rms[3],
+            range_m: rms[4],
+            deflection_m: rms[5],
+        })
+    }
+}
+
 /// Robustness over the imperfection direction: the file's direction as it is (`None`), the
 /// two-flight RMS over a uniform direction (`Shortcut`), or direct sampling (`Sampled`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -247,45 +247,34 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     }
     if let Some(d) = &r.best.details.deviation {
         let g = obj.reference().deviation.unwrap_or_default();
-        let a = |x: f64| format!("{:+.2}", au.per_rad() * x);
-        let l = au.label();
+        let ground = on_the_ground(obj);
+        let range = g.nominal_range_m;
         println!(
             "    both planes at the file's imperfection direction (optimum | rigid reference):"
         );
-        println!(
-            "      yaw Δψ_w {} | {} {l}    pitch Δγ {} | {} {l}",
-            a(d.d_psi_w_rad),
-            a(g.d_psi_w_rad),
-            a(d.d_gamma_rad),
-            a(g.d_gamma_rad)
-        );
-        use crate::model::scenario::EndCondition;
-        if matches!(
-            obj.base_scenario().end,
-            EndCondition::Impact | EndCondition::Range { .. }
-        ) {
-            // On the ground plane ΔZ is zero by construction: the misses along and across the
-            // launch azimuth, in metres and as angles seen from the launcher.
-            let r = g.nominal_range_m;
-            let ang = |m: f64| {
-                if r > 0.0 {
-                    format!("{m:+.2} m ({:+.3} {l})", au.per_rad() * m / r)
-                } else {
-                    format!("{m:+.2} m")
-                }
+        let plane = |d: &crate::analysis::deviation::Deviation| {
+            [
+                d.d_psi_w_rad,
+                d.d_gamma_rad,
+                if ground { d.d_range_m } else { d.d_y_m },
+                if ground { d.d_deflection_m } else { d.d_z_m },
+            ]
+        };
+        print_planes(plane(d), plane(&g), ground, range, au, "+");
+        if let Some([o, rr]) = &report.plane_rms {
+            println!(
+                "    each plane's RMS over {} imperfection directions (optimum | rigid reference):",
+                o.directions
+            );
+            let plane = |p: &crate::analysis::direction::PlaneRms| {
+                [
+                    p.psi_w_rad,
+                    p.gamma_rad,
+                    if ground { p.range_m } else { p.y_m },
+                    if ground { p.deflection_m } else { p.z_m },
+                ]
             };
-            println!(
-                "      range miss {} | {}    deflection miss {} | {}",
-                ang(d.d_range_m),
-                ang(g.d_range_m),
-                ang(d.d_deflection_m),
-                ang(g.d_deflection_m)
-            );
-        } else {
-            println!(
-                "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
-                d.d_y_m, g.d_y_m, d.d_z_m, g.d_z_m
-            );
+            print_planes(plane(o), plane(rr), ground, range, au, "");
         }
     }
     if let Some(o) = &r.best.details.salvo {
@@ -349,12 +338,19 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     }
     if let Some(j) = &report.nominal_jump {
         let a = |x: f64| format!("{:+}", sig(au.per_rad() * x, 4));
+        let lengths = if on_the_ground(obj) {
+            format!(
+                "range {:+.3} m, deflection {:+.3} m",
+                j.d_range_m + 0.0,
+                j.d_deflection_m + 0.0
+            )
+        } else {
+            format!("ΔY {:+.3} m, ΔZ {:+.3} m", j.d_y_m + 0.0, j.d_z_m + 0.0)
+        };
         println!(
-            "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; ΔY {:+.3} m, ΔZ {:+.3} m — a bias the aim corrects, not dispersion",
+            "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; {lengths} — a bias the aim corrects, not dispersion",
             a(j.d_psi_w_rad),
             a(j.d_gamma_rad),
-            j.d_y_m + 0.0,
-            j.d_z_m + 0.0,
             l = au.label()
         );
     }
@@ -425,6 +421,68 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
                 s.key, s.ratio_change_up, s.ratio_change_down
             );
         }
+    }
+}
+
+/// The end is on the ground plane (impact, or a range): the misses along and across the launch
+/// azimuth, where ΔZ is zero by construction.
+fn on_the_ground(obj: &ScenarioObjective) -> bool {
+    use crate::model::scenario::EndCondition;
+    matches!(
+        obj.base_scenario().end,
+        EndCondition::Impact | EndCondition::Range { .. }
+    )
+}
+
+/// Two lines of a deviation in both planes, optimum | rigid: the angles (Δψ_w, Δγ) and the
+/// lengths — range and deflection misses with their angle from the launcher on the ground,
+/// ΔY and ΔZ in the air. `sign` is "+" for signed values, "" for magnitudes (an RMS).
+fn print_planes(d: [f64; 4], g: [f64; 4], ground: bool, range: f64, au: AngleUnit, sign: &str) {
+    let l = au.label();
+    let a = |x: f64| {
+        if sign.is_empty() {
+            format!("{:.2}", au.per_rad() * x)
+        } else {
+            format!("{:+.2}", au.per_rad() * x)
+        }
+    };
+    println!(
+        "      yaw Δψ_w {} | {} {l}    pitch Δγ {} | {} {l}",
+        a(d[0]),
+        a(g[0]),
+        a(d[1]),
+        a(g[1])
+    );
+    if ground {
+        let ang = |m: f64| {
+            let v = if sign.is_empty() {
+                format!("{m:.2} m")
+            } else {
+                format!("{m:+.2} m")
+            };
+            if range > 0.0 {
+                format!("{v} ({} {l})", a(m / range))
+            } else {
+                v
+            }
+        };
+        println!(
+            "      range miss {} | {}    deflection miss {} | {}",
+            ang(d[2]),
+            ang(g[2]),
+            ang(d[3]),
+            ang(g[3])
+        );
+    } else if sign.is_empty() {
+        println!(
+            "      cross-range ΔY {:.2} | {:.2} m    vertical ΔZ {:.2} | {:.2} m",
+            d[2], g[2], d[3], g[3]
+        );
+    } else {
+        println!(
+            "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
+            d[2], g[2], d[3], g[3]
+        );
     }
 }
 

@@ -50,6 +50,12 @@ struct SolveJson<'a> {
     variables: &'a [VariableReport],
     #[serde(skip_serializing_if = "Option::is_none")]
     build_sheet: Option<&'a crate::study::buildsheet::BuildSheet>,
+    /// The perfect rocket from the optimum's launcher against the rigid one (one round).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nominal_jump: Option<&'a crate::analysis::deviation::Deviation>,
+    /// Each plane's RMS over the imperfection direction: [optimum, rigid reference].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    plane_rms: Option<&'a [crate::analysis::direction::PlaneRms; 2]>,
 }
 
 pub fn to_json(
@@ -73,6 +79,8 @@ pub fn to_json(
         reference: obj.reference(),
         variables: &report.variables,
         build_sheet: report.build_sheet.as_ref(),
+        nominal_jump: report.nominal_jump.as_ref(),
+        plane_rms: report.plane_rms.as_ref(),
     };
     super::json_with_warnings(&j, warnings)
 }
@@ -139,41 +147,7 @@ pub fn write_all(
     if let Some(text) = report.no_gain_text() {
         let _ = writeln!(md, "**{text}**\n");
     }
-    if let Some(d) = &r.best.details.deviation {
-        let a = au.per_rad();
-        let l = au.label();
-        let _ = writeln!(md, "Both planes at the file's imperfection direction:\n\n| | Δψ_w, {l} | Δγ, {l} | ΔY, m | ΔZ, m |\n|---|---|---|---|---|");
-        let _ = writeln!(
-            md,
-            "| optimum | {:+.4} | {:+.4} | {:+.3} | {:+.3} |",
-            a * d.d_psi_w_rad,
-            a * d.d_gamma_rad,
-            d.d_y_m,
-            d.d_z_m
-        );
-        if let Some(g) = &obj.reference().deviation {
-            let _ = writeln!(
-                md,
-                "| rigid reference | {:+.4} | {:+.4} | {:+.3} | {:+.3} |",
-                a * g.d_psi_w_rad,
-                a * g.d_gamma_rad,
-                g.d_y_m,
-                g.d_z_m
-            );
-        }
-        let _ = writeln!(md);
-    }
-    if let Some(j) = &report.nominal_jump {
-        let (a, l) = (au.per_rad(), au.label());
-        let _ = writeln!(
-            md,
-            "**Launcher jump** (the perfect rocket from this launcher against the same rocket from the rigid one): Δψ_w {:+.4} {l}, Δγ {:+.4} {l}, ΔY {:+.3} m, ΔZ {:+.3} m. A bias the aim (the sights) corrects, not dispersion.\n",
-            a * j.d_psi_w_rad,
-            a * j.d_gamma_rad,
-            j.d_y_m,
-            j.d_z_m
-        );
-    }
+    planes_section(&mut md, obj, report, au);
     if let Some(b) = &report.build_sheet {
         let _ = writeln!(
             md,
@@ -851,6 +825,101 @@ pub fn tolerance_heading(report: &SolveReport) -> String {
             100.0 * crate::study::solve::GAIN_KEPT
         ),
         None => "none: no gain over rigid to keep".into(),
+    }
+}
+
+/// Both planes at the file's imperfection direction, and each plane's RMS over the direction,
+/// at the optimum and on the rigid reference; the launcher jump. On the ground (an impact or
+/// range end) the lengths are the range and deflection misses, with their angles from the
+/// launcher; in the air ΔY and ΔZ.
+fn planes_section(md: &mut String, obj: &ScenarioObjective, report: &SolveReport, au: AngleUnit) {
+    use crate::analysis::deviation::Deviation;
+    use crate::model::scenario::EndCondition;
+    let ground = matches!(
+        obj.base_scenario().end,
+        EndCondition::Impact | EndCondition::Range { .. }
+    );
+    let (a, l) = (au.per_rad(), au.label());
+    let reference = obj.reference().deviation;
+    let range = reference.map_or(0.0, |g| g.nominal_range_m);
+    let ang = |m: f64| {
+        if range > 0.0 {
+            format!(" ({:+.3} {l})", a * m / range)
+        } else {
+            String::new()
+        }
+    };
+    let lengths = |d: &Deviation| {
+        if ground {
+            format!(
+                "{:+.2}{} | {:+.2}{}",
+                d.d_range_m,
+                ang(d.d_range_m),
+                d.d_deflection_m,
+                ang(d.d_deflection_m)
+            )
+        } else {
+            format!("{:+.3} | {:+.3}", d.d_y_m, d.d_z_m)
+        }
+    };
+    let heads = if ground {
+        "range miss, m | deflection miss, m"
+    } else {
+        "ΔY, m | ΔZ, m"
+    };
+    if let Some(d) = &report.result.best.details.deviation {
+        let _ = writeln!(md, "Both planes at the file's imperfection direction, and each plane's RMS over the imperfection direction:
+
+| | Δψ_w, {l} | Δγ, {l} | {heads} |
+|---|---|---|---|---|");
+        let row = |md: &mut String, name: &str, d: &Deviation| {
+            let _ = writeln!(
+                md,
+                "| {name} | {:+.4} | {:+.4} | {} |",
+                a * d.d_psi_w_rad,
+                a * d.d_gamma_rad,
+                lengths(d)
+            );
+        };
+        row(md, "optimum", d);
+        if let Some(g) = &reference {
+            row(md, "rigid reference", g);
+        }
+        if let Some(p) = &report.plane_rms {
+            for (name, q) in [("optimum", &p[0]), ("rigid reference", &p[1])] {
+                let (x, y) = if ground {
+                    (q.range_m, q.deflection_m)
+                } else {
+                    (q.y_m, q.z_m)
+                };
+                let _ = writeln!(
+                    md,
+                    "| {name}, RMS over {} directions | {:.4} | {:.4} | {x:.2} | {y:.2} |",
+                    q.directions,
+                    a * q.psi_w_rad,
+                    a * q.gamma_rad
+                );
+            }
+        }
+        let _ = writeln!(md);
+    }
+    if let Some(j) = &report.nominal_jump {
+        let len = if ground {
+            format!(
+                "range {:+.3} m, deflection {:+.3} m",
+                j.d_range_m + 0.0,
+                j.d_deflection_m + 0.0
+            )
+        } else {
+            format!("ΔY {:+.3} m, ΔZ {:+.3} m", j.d_y_m + 0.0, j.d_z_m + 0.0)
+        };
+        let _ = writeln!(
+            md,
+            "**Launcher jump** (the perfect rocket from this launcher against the same rocket from the rigid one): Δψ_w {:+.4} {l}, Δγ {:+.4} {l}, {len}. A bias the aim (the sights) corrects, not dispersion.
+",
+            a * j.d_psi_w_rad,
+            a * j.d_gamma_rad,
+        );
     }
 }
 

@@ -9,7 +9,6 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
-use crate::analysis::direction::rotated;
 use crate::model::launcher::Property;
 use crate::problem::AngleUnit;
 use crate::sim::{SimError, Simulator, Summary};
@@ -135,14 +134,7 @@ pub fn envelope(sim: &Simulator, n: usize) -> Result<Envelope, SimError> {
 /// evaluated on these flights too, so that a limit the user sets holds for the hardware the
 /// build sheet sizes.
 pub fn envelope_flights(sim: &Simulator, n: usize) -> Result<Vec<Summary>, SimError> {
-    let base = sim.scenario().rocket.imperfection;
-    let mut out = vec![sim.nominal().run(false)?.summary];
-    for k in 0..n {
-        let mut s = sim.scenario().clone();
-        s.rocket.imperfection = rotated(&base, 2.0 * PI * k as f64 / n as f64);
-        out.push(sim.with_scenario(s).run(false)?.summary);
-    }
-    Ok(out)
+    crate::analysis::direction::turned_flights(sim, n)
 }
 
 impl BuildSheet {

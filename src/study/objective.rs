@@ -347,6 +347,11 @@ impl ScenarioObjective {
         self.base.scenario()
     }
 
+    /// The rigid reference's simulator: the problem as written, every launcher joint locked.
+    pub fn reference_simulator(&self) -> Simulator {
+        self.base.rigid()
+    }
+
     /// The rigid reference: the rigid launcher of the problem as written.
     pub fn reference(&self) -> &Reference {
         &self.reference

@@ -11,6 +11,7 @@ use super::design::constraint_names;
 use super::objective::{DesignDetails, ScenarioObjective};
 use super::{Study, StudyError};
 use crate::analysis::deviation::Deviation;
+use crate::analysis::direction::PlaneRms;
 use crate::analysis::ideal::{ideal_launch, IdealLaunch};
 use crate::analysis::measure::Dispersion;
 use crate::analysis::montecarlo::{
@@ -54,6 +55,11 @@ pub struct SolveReport {
     pub out_of_sample: Option<MonteCarloResult>,
     /// The one-rocket proxy beside the Monte Carlo answer.
     pub proxy: Option<ProxyComparison>,
+    /// A one-rocket objective: each plane's RMS deviation over the imperfection turned through
+    /// [`super::buildsheet::ENVELOPE_DIRECTIONS`] directions, at the optimum and on the rigid
+    /// reference (beside the single direction of the file; not after an interrupt).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plane_rms: Option<[PlaneRms; 2]>,
 }
 
 /// The tolerance band keeps at least this fraction of the optimum's gain over the rigid
@@ -288,7 +294,20 @@ pub fn solve(
                 sim.scenario().launch.azimuth_rad,
             ))
         };
+    // Each plane over the imperfection direction, beside the file's one direction.
+    let plane_rms = match (result.interrupted, spec_objective(objective)) {
+        (false, Dispersion::Deviation(_)) => {
+            let n = super::buildsheet::ENVELOPE_DIRECTIONS;
+            let sim = objective.simulator_at(&result.best.x)?;
+            Some([
+                PlaneRms::over(&sim, n)?,
+                PlaneRms::over(&objective.reference_simulator(), n)?,
+            ])
+        }
+        _ => None,
+    };
     Ok(SolveReport {
+        plane_rms,
         result,
         ideal_launch: ideal,
         ideal_launch_error: ideal_error,
