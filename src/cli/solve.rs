@@ -247,7 +247,7 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     }
     if let Some(d) = &r.best.details.deviation {
         let g = obj.reference().deviation.unwrap_or_default();
-        let ground = on_the_ground(obj);
+        let ground = obj.base_scenario().end.on_the_ground();
         let range = g.nominal_range_m;
         println!(
             "    both planes at the file's imperfection direction (optimum | rigid reference):"
@@ -338,15 +338,8 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
     }
     if let Some(j) = &report.nominal_jump {
         let a = |x: f64| format!("{:+}", sig(au.per_rad() * x, 4));
-        let lengths = if on_the_ground(obj) {
-            format!(
-                "range {:+.3} m, deflection {:+.3} m",
-                j.d_range_m + 0.0,
-                j.d_deflection_m + 0.0
-            )
-        } else {
-            format!("ΔY {:+.3} m, ΔZ {:+.3} m", j.d_y_m + 0.0, j.d_z_m + 0.0)
-        };
+        let lengths =
+            crate::report::solve::jump_lengths(j, obj.base_scenario().end.on_the_ground());
         println!(
             "  launcher jump (the perfect rocket, this launcher vs the rigid one): Δψ_w {} {l}, Δγ {} {l}; {lengths} — a bias the aim corrects, not dispersion",
             a(j.d_psi_w_rad),
@@ -422,16 +415,6 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             );
         }
     }
-}
-
-/// The end is on the ground plane (impact, or a range): the misses along and across the launch
-/// azimuth, where ΔZ is zero by construction.
-fn on_the_ground(obj: &ScenarioObjective) -> bool {
-    use crate::model::scenario::EndCondition;
-    matches!(
-        obj.base_scenario().end,
-        EndCondition::Impact | EndCondition::Range { .. }
-    )
 }
 
 /// Two lines of a deviation in both planes, optimum | rigid: the angles (Δψ_w, Δγ) and the

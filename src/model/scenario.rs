@@ -26,6 +26,14 @@ pub enum EndCondition {
     TubeExit,
 }
 
+impl EndCondition {
+    /// The end point lies on the ground plane (an impact, or a range): its misses are along
+    /// and across the launch azimuth, the vertical one zero by construction.
+    pub fn on_the_ground(self) -> bool {
+        matches!(self, EndCondition::Impact | EndCondition::Range { .. })
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// The rocket every round flies, with its own imperfection (each round adds its draw).

@@ -834,11 +834,7 @@ pub fn tolerance_heading(report: &SolveReport) -> String {
 /// launcher; in the air ΔY and ΔZ.
 fn planes_section(md: &mut String, obj: &ScenarioObjective, report: &SolveReport, au: AngleUnit) {
     use crate::analysis::deviation::Deviation;
-    use crate::model::scenario::EndCondition;
-    let ground = matches!(
-        obj.base_scenario().end,
-        EndCondition::Impact | EndCondition::Range { .. }
-    );
+    let ground = obj.base_scenario().end.on_the_ground();
     let (a, l) = (au.per_rad(), au.label());
     let reference = obj.reference().deviation;
     let range = reference.map_or(0.0, |g| g.nominal_range_m);
@@ -904,15 +900,7 @@ fn planes_section(md: &mut String, obj: &ScenarioObjective, report: &SolveReport
         let _ = writeln!(md);
     }
     if let Some(j) = &report.nominal_jump {
-        let len = if ground {
-            format!(
-                "range {:+.3} m, deflection {:+.3} m",
-                j.d_range_m + 0.0,
-                j.d_deflection_m + 0.0
-            )
-        } else {
-            format!("ΔY {:+.3} m, ΔZ {:+.3} m", j.d_y_m + 0.0, j.d_z_m + 0.0)
-        };
+        let len = jump_lengths(j, ground);
         let _ = writeln!(
             md,
             "**Launcher jump** (the perfect rocket from this launcher against the same rocket from the rigid one): Δψ_w {:+.4} {l}, Δγ {:+.4} {l}, {len}. A bias the aim (the sights) corrects, not dispersion.
@@ -920,6 +908,20 @@ fn planes_section(md: &mut String, obj: &ScenarioObjective, report: &SolveReport
             a * j.d_psi_w_rad,
             a * j.d_gamma_rad,
         );
+    }
+}
+
+/// The launcher jump's lengths: range and deflection on the ground, ΔY and ΔZ in the air, in
+/// fixed decimals (a 1e-11 m zero prints as 0.000 m).
+pub fn jump_lengths(j: &crate::analysis::deviation::Deviation, ground: bool) -> String {
+    if ground {
+        format!(
+            "range {:+.3} m, deflection {:+.3} m",
+            j.d_range_m + 0.0,
+            j.d_deflection_m + 0.0
+        )
+    } else {
+        format!("ΔY {:+.3} m, ΔZ {:+.3} m", j.d_y_m + 0.0, j.d_z_m + 0.0)
     }
 }
 
