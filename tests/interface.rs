@@ -237,3 +237,61 @@ fn angles_show_in_the_chosen_unit_and_every_figure_is_linked() {
     assert_eq!(code, 2);
     assert!(err.contains("report.angle_unit"), "{err}");
 }
+
+/// Issue 22 item 8: with `report.angle_unit = "mil"` every terminal prints its angles in mils
+/// (simulate, sweep, solve with its ideal-launch table and launcher jump) — no "mrad", no
+/// "rad" column — and no ordinary magnitude in e-notation.
+#[test]
+fn every_terminal_speaks_the_chosen_angle_unit() {
+    let mil = "report.angle_unit=\"mil\"";
+    let runs: [&[&str]; 3] = [
+        &["simulate", PROBLEM, "--set", mil],
+        &[
+            "sweep",
+            PROBLEM,
+            "--param",
+            "launcher.frequency_hz",
+            "--from",
+            "4",
+            "--to",
+            "6",
+            "--step",
+            "1",
+            "--set",
+            mil,
+        ],
+        &[
+            "solve",
+            "problems/cochran1980_solve_frequency.toml",
+            "--set",
+            mil,
+        ],
+    ];
+    for args in runs {
+        let (code, out, err) = launchopt(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(out.contains(" mil"), "{args:?}: {out}");
+        assert!(!out.contains("mrad"), "{args:?}: {out}");
+        assert!(
+            !out.contains(" rad ") && !out.contains(" rad/s") && !out.contains(" rad)"),
+            "{args:?}: {out}"
+        );
+        // e-notation: a digit, 'e', an optional sign, a digit (stiffnesses of 1e7 N·m/rad
+        // and more are scientific by design; none of these runs has one).
+        let b = out.as_bytes();
+        let sci = (1..b.len().saturating_sub(2)).find(|&i| {
+            b[i] == b'e'
+                && b[i - 1].is_ascii_digit()
+                && (b[i + 1].is_ascii_digit()
+                    || (matches!(b[i + 1], b'-' | b'+')
+                        && b.get(i + 2).is_some_and(u8::is_ascii_digit)))
+        });
+        assert!(
+            sci.is_none(),
+            "{args:?}: e-notation at {:?}",
+            sci.map(|i| &out[i.saturating_sub(30)..(i + 10).min(out.len())])
+        );
+    }
+    let (_, out, _) = launchopt(runs[2]);
+    assert!(out.contains("pitch rate, mil/s"), "{out}");
+}

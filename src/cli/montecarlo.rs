@@ -108,11 +108,12 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         let name = format!("{name:<width$}");
         let s = &p.stats;
         println!(
-            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} mrad)   CEP about the aim {:.2} m [{:.2}, {:.2}]   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
+            "  {name}: CEP {:.2} m [{:.2}, {:.2}] ({:.3} {})   CEP about the aim {:.2} m [{:.2}, {:.2}]   σ range {:.2} m   σ deflection {:.2} m   MPI bias (range, deflection) {:+.2}, {:+.2} m",
             s.cep_m,
             p.intervals.cep.low,
             p.intervals.cep.high,
-            p.cep.mrad,
+            id.angle_unit.per_rad() * s.cep_m / id.nominal.range_m.max(f64::MIN_POSITIVE),
+            id.angle_unit.label(),
             s.cep_aim_m,
             p.intervals.cep_aim.low,
             p.intervals.cep_aim.high,

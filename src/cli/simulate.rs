@@ -6,8 +6,10 @@ use std::path::Path;
 use super::{load, warnings_of, write_outputs, Failure};
 use crate::analysis::pattern::{fire, FiringReport, PatternStats};
 use crate::model::rail::RailTwist;
+use crate::problem::AngleUnit;
 use crate::report::firing::{self as out, FiringView};
 use crate::sim::{SimError, Simulator, Trajectory};
+use crate::study::buildsheet::sig;
 
 pub fn run(
     problem: &Path,
@@ -53,12 +55,17 @@ pub fn run(
     let csv_text = csv.map(|_| out::to_csv(&view)).transpose()?;
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     write_outputs(&[(json, json_text), (csv, csv_text)])?;
+    let au = study.problem.report.angle_unit;
     match &view {
         FiringView::Single(tr) => {
             let planar = sim.scenario().model == crate::model::flight_model::FlightModel::Planar;
-            print_summary(name, tr, rigid, nominal, planar, sim.tvc_law().is_some())
+            let title = format!(
+                "{name}{}",
+                variant_label(rigid, nominal, planar, sim.tvc_law().is_some())
+            );
+            print_summary(&title, tr, au)
         }
-        FiringView::Pattern(r) => print_pattern(name, &sim, r),
+        FiringView::Pattern(r) => print_pattern(name, &sim, r, au),
     }
     Ok(())
 }
@@ -71,11 +78,7 @@ fn no_negative_zero(s: String) -> String {
     }
 }
 
-fn mrad(x: f64) -> f64 {
-    x * 1e3
-}
-
-fn print_pattern(name: &str, sim: &Simulator, report: &FiringReport) {
+fn print_pattern(name: &str, sim: &Simulator, report: &FiringReport, au: AngleUnit) {
     println!("{name}");
     println!(
         "  {} rockets x {} ripple(s), firing interval {} s",
@@ -99,10 +102,12 @@ fn print_pattern(name: &str, sim: &Simulator, report: &FiringReport) {
         round3(&report.modes_loaded_hz),
         round3(&report.modes_after_hz)
     );
-    print_stats(&report.stats);
+    print_stats(&report.stats, au);
 }
 
-pub(super) fn print_stats(s: &PatternStats) {
+pub(super) fn print_stats(s: &PatternStats, au: AngleUnit) {
+    let (k, l) = (au.per_rad(), au.label());
+    let ls = format!("{l}/s");
     let m = &s.measured;
     println!(
         "  tube exit, {} rockets   spread (max−min) spread/6    std dev   | spread: reproducible  random",
@@ -110,30 +115,30 @@ pub(super) fn print_stats(s: &PatternStats) {
     );
     let (d, r) = (&s.deterministic, &s.random);
     for (label, sp, dp, rp, unit) in [
-        ("pitch θ", &m.theta, &d.theta, &r.theta, "mrad"),
-        ("yaw ψ", &m.psi, &d.psi, &r.psi, "mrad"),
+        ("pitch θ", &m.theta, &d.theta, &r.theta, l),
+        ("yaw ψ", &m.psi, &d.psi, &r.psi, l),
         (
             "pitch rate θ̇",
             &m.theta_rate,
             &d.theta_rate,
             &r.theta_rate,
-            "mrad/s",
+            ls.as_str(),
         ),
         (
             "yaw rate ψ̇",
             &m.psi_rate,
             &d.psi_rate,
             &r.psi_rate,
-            "mrad/s",
+            ls.as_str(),
         ),
     ] {
         println!(
             "    {label:<16} {:>12.3} {:>10.3} {:>10.3}   | {:>19.3} {:>8.3}  {unit}",
-            mrad(sp.spread),
-            mrad(sp.one_sigma_estimate),
-            mrad(sp.std_dev),
-            mrad(dp.spread),
-            mrad(rp.spread)
+            k * sp.spread,
+            k * sp.one_sigma_estimate,
+            k * sp.std_dev,
+            k * dp.spread,
+            k * rp.spread
         );
     }
     println!("    (reproducible: the same ripple with perfect rockets; random: measured minus it, rocket by rocket)");
@@ -145,8 +150,8 @@ pub(super) fn print_stats(s: &PatternStats) {
     }
 }
 
-fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar: bool, tvc: bool) {
-    let s = &tr.summary;
+/// " (rigid launcher, nominal rocket, …)" for a run that is not the problem as written.
+fn variant_label(rigid: bool, nominal: bool, planar: bool, tvc: bool) -> String {
     let mut variant = Vec::new();
     if rigid {
         variant.push("rigid launcher");
@@ -160,12 +165,19 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar
     if tvc {
         variant.push("thrust-vector control in the loop");
     }
-    let v = if variant.is_empty() {
+    if variant.is_empty() {
         String::new()
     } else {
         format!(" ({})", variant.join(", "))
-    };
-    println!("{name}{v}");
+    }
+}
+
+/// One flight's summary; every angle and angular rate in `au`.
+fn print_summary(title: &str, tr: &Trajectory, au: AngleUnit) {
+    let s = &tr.summary;
+    let (k, l) = (au.per_rad(), au.label());
+    let ang = |x: f64| no_negative_zero(sig(k * x, 6));
+    println!("{title}");
     println!("  detent release        t = {:.6} s", s.detent_release_s);
     if let Some(t) = s.tipoff_start_s {
         println!("  tip-off start         t = {t:.6} s");
@@ -176,20 +188,21 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar
         e.t_s, e.travel_m
     );
     println!(
-        "    speed {:.3} m/s   spin {:.4} Hz   roll (rel. launcher) {:.5} rad",
-        e.speed_mps, e.spin_hz, e.roll_rad
+        "    speed {:.3} m/s   spin {:.4} Hz   roll (rel. launcher) {} {l}",
+        e.speed_mps,
+        e.spin_hz,
+        ang(e.roll_rad)
     );
-    for (k, a) in &e.launcher_rad {
-        let r = e.launcher_rate_radps.get(k).copied().unwrap_or(0.0);
-        println!(
-            "    {k:<16} {:>12.6} mrad   {:>12.4} mrad/s",
-            a * 1e3,
-            r * 1e3
-        );
+    for (joint, a) in &e.launcher_rad {
+        let r = e.launcher_rate_radps.get(joint).copied().unwrap_or(0.0);
+        println!("    {joint:<16} {:>12} {l}   {:>12} {l}/s", ang(*a), ang(r));
     }
     println!(
-        "    body rates p q r    {:.4} {:.6} {:.6} rad/s",
-        e.body_rate_radps[0], e.body_rate_radps[1], e.body_rate_radps[2]
+        "    body rates          p {} {l}/s ({:.4} Hz)   q {} {l}/s   r {} {l}/s",
+        ang(e.body_rate_radps[0]),
+        e.body_rate_radps[0] / std::f64::consts::TAU,
+        ang(e.body_rate_radps[1]),
+        ang(e.body_rate_radps[2])
     );
     let b = &s.burnout;
     if s.burnout_state_at == "burnout" {
@@ -213,15 +226,16 @@ fn print_summary(name: &str, tr: &Trajectory, rigid: bool, nominal: bool, planar
     );
     println!("    x {:.3} m   y {:.4} m   z {:.4} m", n.x_m, n.y_m, n.z_m);
     println!(
-        "    psi_w {:.6e} rad   gamma {:.6e} rad",
-        n.psi_w_rad, n.gamma_rad
+        "    heading ψ_w {} {l}   flight-path angle γ {} {l}",
+        ang(n.psi_w_rad),
+        ang(n.gamma_rad)
     );
     if let Some(i) = &s.impact {
         println!(
-            "  impact                t = {:.4} s   speed {:.2} m/s   angle {:.3}° below the horizontal",
+            "  impact                t = {:.4} s   speed {:.2} m/s   angle {} {l} below the horizontal",
             i.t_s,
             i.speed_mps,
-            i.angle_rad.to_degrees()
+            ang(i.angle_rad)
         );
     }
     println!(

@@ -96,22 +96,7 @@ pub fn run(
         eprintln!("warning: ideal launch conditions not computed: {e}");
     }
     if let Some(il) = &report.ideal_launch {
-        println!("\n  ideal launch conditions (smallest EOG change nulling Δψ_w = {:+.3e}, Δγ = {:+.3e} rad):", il.rigid_deviation[0], il.rigid_deviation[1]);
-        print!("  {:>18}", "");
-        for s in &il.solutions {
-            print!(" {:>16}", s.allowed);
-        }
-        println!(" {:>16}", "delivered");
-        for i in 0..6 {
-            print!("  {:>18}", il.inputs[i]);
-            for s in &il.solutions {
-                match s.delta {
-                    Some(d) => print!(" {:>+16.4e}", d[i]),
-                    None => print!(" {:>16}", "infeasible"),
-                }
-            }
-            println!(" {:>+16.4e}", il.delivered[i]);
-        }
+        print_ideal_launch(il, au);
     }
     if result.interrupted {
         return Err(Failure {
@@ -466,6 +451,29 @@ fn print_planes(d: [f64; 4], g: [f64; 4], ground: bool, range: f64, au: AngleUni
             "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
             d[2], g[2], d[3], g[3]
         );
+    }
+}
+
+/// The ideal launch conditions' table (`report::solve::ideal_rows`).
+fn print_ideal_launch(il: &crate::analysis::ideal::IdealLaunch, au: AngleUnit) {
+    use crate::report::solve::{ideal_rows, signed_sig};
+    let (k, l) = (au.per_rad(), au.label());
+    println!(
+        "\n  ideal launch conditions (smallest EOG change nulling Δψ_w = {}, Δγ = {} {l}):",
+        signed_sig(k * il.rigid_deviation[0]),
+        signed_sig(k * il.rigid_deviation[1])
+    );
+    print!("  {:>18}", "");
+    for s in &il.solutions {
+        print!(" {:>16}", s.allowed);
+    }
+    println!(" {:>16}", "delivered");
+    for (name, cells) in ideal_rows(il, au) {
+        print!("  {name:>18}");
+        for c in cells {
+            print!(" {c:>16}");
+        }
+        println!();
     }
 }
 

@@ -11,6 +11,7 @@ use crate::analysis::measure::{Dispersion, UnknownName};
 use crate::analysis::sweep::{
     grid, sweep_until, DeviationSweep, FailedPoint, PatternSweep, Sweep, SweepSettings,
 };
+use crate::problem::AngleUnit;
 use crate::report::sweep as out;
 use crate::sim::SAG_WARNING_RAD;
 
@@ -106,9 +107,10 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     let csv_text = a.csv.map(|_| out::to_csv(&result)).transpose()?;
     // Results first, then the terminal: a terminal that cannot be written loses nothing.
     write_outputs(&[(a.json, json_text), (a.csv, csv_text)])?;
+    let au = study.problem.report.angle_unit;
     match &result {
-        Sweep::Deviation(d) => print_deviations(study.name(), d, &result),
-        Sweep::Pattern(p) => print_pattern(p),
+        Sweep::Deviation(d) => print_deviations(study.name(), d, &result, au),
+        Sweep::Pattern(p) => print_pattern(p, au),
     }
     if interrupted {
         return Err(Failure {
@@ -125,7 +127,8 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     Ok(())
 }
 
-fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
+fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep, au: AngleUnit) {
+    let (k, l) = (au.per_rad(), au.label());
     println!(
         "{name}{}: sweep of {} ({} points), measure {} (robust: {})",
         if s.interrupted { " (INTERRUPTED)" } else { "" },
@@ -136,8 +139,11 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
     );
     let r = &s.rigid;
     println!(
-        "  rigid launcher: d_psi_w {:+.4e} rad  d_gamma {:+.4e} rad  d_y {:+.3} m  d_z {:+.3} m",
-        r.d_psi_w_rad, r.d_gamma_rad, r.d_y_m, r.d_z_m
+        "  rigid launcher: d_psi_w {:+.4} {l}  d_gamma {:+.4} {l}  d_y {:+.3} m  d_z {:+.3} m",
+        k * r.d_psi_w_rad,
+        k * r.d_gamma_rad,
+        r.d_y_m,
+        r.d_z_m
     );
     let ground = s.points.iter().any(|p| p.d_range_m.is_some());
     let (extra_head, extra_rigid) = if ground {
@@ -156,7 +162,12 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
     }
     println!(
         "  {:>12} {:>13} {:>13} {:>10} {:>10}{extra_head} {:>8}",
-        "value", "d_psi_w rad", "d_gamma rad", "d_y m", "d_z m", "ratio"
+        "value",
+        format!("d_psi_w {l}"),
+        format!("d_gamma {l}"),
+        "d_y m",
+        "d_z m",
+        "ratio"
     );
     for p in &s.points {
         let extra = match (p.d_range_m, p.d_deflection_m) {
@@ -164,10 +175,10 @@ fn print_deviations(name: &str, s: &DeviationSweep, sweep: &Sweep) {
             _ => String::new(),
         };
         println!(
-            "  {:>12.5} {:>+13.4e} {:>+13.4e} {:>+10.3} {:>+10.3}{extra} {:>8}{}",
+            "  {:>12.5} {:>+13.4} {:>+13.4} {:>+10.3} {:>+10.3}{extra} {:>8}{}",
             p.value,
-            p.d_psi_w_rad,
-            p.d_gamma_rad,
+            k * p.d_psi_w_rad,
+            k * p.d_gamma_rad,
             p.d_y_m,
             p.d_z_m,
             ratio_text(p.ratio),
@@ -234,10 +245,11 @@ fn print_bands(sweep: &Sweep) {
     }
 }
 
-fn print_pattern(s: &PatternSweep) {
-    let mrad = |x: f64| x * 1e3;
+fn print_pattern(s: &PatternSweep, au: AngleUnit) {
+    let (k, l) = (au.per_rad(), au.label());
+    let mrad = |x: f64| k * x;
     println!(
-        "{}: sweep of {} (tube-exit spreads, mrad and mrad/s; ratio of {} to the rigid launcher)",
+        "{}: sweep of {} (tube-exit spreads, {l} and {l}/s; ratio of {} to the rigid launcher)",
         s.problem,
         s.param,
         s.measure.name()

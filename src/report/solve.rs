@@ -211,33 +211,35 @@ pub fn write_all(
     for s in &r.sensitivities {
         let _ = writeln!(
             md,
-            "| `{}` | {:+.4} | {:+.4} | {:+.4e} | {:+.4} |",
-            s.key, s.ratio_change_up, s.ratio_change_down, s.d_ratio_dx, s.d_ratio_per_range
+            "| `{}` | {:+.4} | {:+.4} | {} | {:+.4} |",
+            s.key,
+            s.ratio_change_up,
+            s.ratio_change_down,
+            signed_sig(s.d_ratio_dx),
+            s.d_ratio_per_range
         );
     }
     if let Some(il) = ideal {
-        let _ = writeln!(md, "\n## Ideal launch conditions (Cochran 1980 §2.4)\n\nRocket-only deviation to null: Δψ_w {:+.3e}, Δγ {:+.3e} rad. Smallest EOG state change that nulls it (clarabel QP on the linearised free-flight map), beside what this launcher delivers:\n", il.rigid_deviation[0], il.rigid_deviation[1]);
+        let (k, l) = (au.per_rad(), au.label());
+        let a = |x: f64| signed_sig(k * x);
+        let _ = writeln!(md, "\n## Ideal launch conditions (Cochran 1980 §2.4)\n\nRocket-only deviation to null: Δψ_w {}, Δγ {} {l}. Smallest EOG state change that nulls it (clarabel QP on the linearised free-flight map), beside what this launcher delivers:\n", a(il.rigid_deviation[0]), a(il.rigid_deviation[1]));
         let _ = write!(md, "| input |");
         for s in &il.solutions {
             let _ = write!(md, " ideal ({}) |", s.allowed);
         }
         let _ = writeln!(md, " delivered |");
         let _ = writeln!(md, "|---|{}---|", "---|".repeat(il.solutions.len()));
-        for i in 0..6 {
-            let _ = write!(md, "| {} |", il.inputs[i]);
-            for s in &il.solutions {
-                match s.delta {
-                    Some(d) => {
-                        let _ = write!(md, " {:+.4e} |", d[i]);
-                    }
-                    None => {
-                        let _ = write!(md, " infeasible |");
-                    }
-                }
-            }
-            let _ = writeln!(md, " {:+.4e} |", il.delivered[i]);
+        for (name, cells) in ideal_rows(il, au) {
+            let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
         }
-        let _ = writeln!(md, "\nWith the delivered change the map predicts Δψ_w {:+.3e}, Δγ {:+.3e} rad (simulated {:+.3e}, {:+.3e}).\n", il.predicted[0], il.predicted[1], il.simulated[0], il.simulated[1]);
+        let _ = writeln!(
+            md,
+            "\nWith the delivered change the map predicts Δψ_w {}, Δγ {} {l} (simulated {}, {}).\n",
+            a(il.predicted[0]),
+            a(il.predicted[1]),
+            a(il.simulated[0]),
+            a(il.simulated[1])
+        );
     }
 
     // Figures.
@@ -909,6 +911,46 @@ fn planes_section(md: &mut String, obj: &ScenarioObjective, report: &SolveReport
             a * j.d_gamma_rad,
         );
     }
+}
+
+/// `x` to 4 significant figures with its sign ("0" for zero).
+pub fn signed_sig(x: f64) -> String {
+    let s = sig(x + 0.0, 4);
+    if s.starts_with('-') || x == 0.0 {
+        s
+    } else {
+        format!("+{s}")
+    }
+}
+
+/// The ideal launch conditions' rows: each input named with its unit (the angles and rates in
+/// `au`, the velocities in m/s), then each solution's change and what the launcher delivers,
+/// to 4 significant figures.
+pub fn ideal_rows(il: &IdealLaunch, au: AngleUnit) -> Vec<(String, Vec<String>)> {
+    let (k, l) = (au.per_rad(), au.label());
+    let rows = [
+        (format!("pitch, {l}"), k),
+        (format!("yaw, {l}"), k),
+        (format!("pitch rate, {l}/s"), k),
+        (format!("yaw rate, {l}/s"), k),
+        ("v_y, m/s".to_string(), 1.0),
+        ("v_z, m/s".to_string(), 1.0),
+    ];
+    rows.into_iter()
+        .enumerate()
+        .map(|(i, (name, scale))| {
+            let mut cells: Vec<String> = il
+                .solutions
+                .iter()
+                .map(|s| {
+                    s.delta
+                        .map_or("infeasible".into(), |d| signed_sig(scale * d[i]))
+                })
+                .collect();
+            cells.push(signed_sig(scale * il.delivered[i]));
+            (name, cells)
+        })
+        .collect()
 }
 
 /// The launcher jump's lengths: range and deflection on the ground, ΔY and ΔZ in the air, in

@@ -68,6 +68,9 @@ pub struct RunIdentity {
     /// twin: every "rigid" quantity of the records is the variant's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub versus: Option<Versus>,
+    /// The unit the terminal shows angles in (`report.angle_unit`).
+    #[serde(default)]
+    pub angle_unit: crate::problem::AngleUnit,
 }
 
 /// The variant of a `--versus` run.

@@ -402,6 +402,7 @@ impl MonteCarlo {
             warnings: self.problem.warnings.clone(),
             linear: None,
             rigid_is_compliant: self.rigid_is_compliant(),
+            angle_unit: self.problem.report.angle_unit,
             versus: self.versus.as_ref().map(|(v, o)| super::Versus {
                 overrides: o.clone(),
                 problem_hash: v.doc.hash(),
