@@ -704,21 +704,29 @@ fn run() -> Res<()> {
     // Per-firing pitch attitude and pod frequency of the nominal 6-in. ripple.
     let r6 = &nominal_runs[0];
     let ripple0: Vec<_> = r6.rockets.iter().filter(|f| f.ripple == 0).collect();
-    let perfect = {
+    let (perfect, rigid) = {
         let p = d6.validate().map_err(|e| e.to_string())?;
         let sim = Simulator::new(p.scenario).map_err(|e| e.to_string())?;
-        sim.nominal()
+        let perfect = sim
+            .nominal()
             .ripple(0, false)
             .map_err(|e| e.to_string())?
-            .rounds
+            .rounds;
+        // The same ripple's rockets (the same per-round draws) from the launcher locked.
+        let rigid = sim
+            .rigid()
+            .ripple(0, false)
+            .map_err(|e| e.to_string())?
+            .rounds;
+        (perfect, rigid)
     };
     let c = Chart {
         title: "6-in. nominal: tube-exit pitch attitude per firing (ripple 0)".into(),
-        x_label: "firing".into(),
-        y_label: "θ (mrad)".into(),
+        x_label: "firing order in the ripple (1 = first rocket)".into(),
+        y_label: "tube-exit pitch attitude θ (mrad)".into(),
         series: vec![
             series(
-                "measured",
+                "measured (the compliant launcher)",
                 ripple0
                     .iter()
                     .map(|f| (f.firing as f64 + 1.0, 1e3 * f.measured.theta_rad))
@@ -727,6 +735,13 @@ fn run() -> Res<()> {
             series(
                 "perfect rockets (reproducible part)",
                 perfect
+                    .iter()
+                    .map(|f| (f.firing as f64 + 1.0, 1e3 * f.measured.theta_rad))
+                    .collect(),
+            ),
+            series(
+                "the same rockets, launcher locked (rigid)",
+                rigid
                     .iter()
                     .map(|f| (f.firing as f64 + 1.0, 1e3 * f.measured.theta_rad))
                     .collect(),

@@ -881,7 +881,7 @@ pub fn convergence_chart(result: &MonteCarloResult) -> Chart {
             sides.a_long
         ),
         x_label: "rounds flown".into(),
-        y_label: "m".into(),
+        y_label: "CEP and σ (m)".into(),
         series: vec![
             line("CEP", |c| c.cep_m),
             line("σ range", |c| c.sigma_range_m),

@@ -162,11 +162,12 @@ pub fn svg(chart: &Chart) -> Result<String, ReportError> {
         .ok_or_else(|| ReportError::Plot(format!("chart '{}': no usable x range", chart.title)))?;
     let (y0, y1) = axis_range(pts().map(|p| p.1).chain(ref_y))
         .ok_or_else(|| ReportError::Plot(format!("chart '{}': no usable y range", chart.title)))?;
+    let (legend, y1) = legend_place(chart, (x0, x1), (y0, y1));
 
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
-        draw(&root, chart, (x0, x1), (y0, y1))
+        draw(&root, chart, (x0, x1), (y0, y1), legend)
             .map_err(|e| ReportError::Plot(format!("chart '{}': {e}", chart.title)))?;
         root.present()
             .map_err(|e| ReportError::Plot(format!("chart '{}': {e}", chart.title)))?;
@@ -182,6 +183,7 @@ fn draw(
     chart: &Chart,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
+    legend: SeriesLabelPosition,
 ) -> DrawResult {
     root.fill(&WHITE)?;
     let mut ctx = ChartBuilder::on(root)
@@ -274,12 +276,103 @@ fn draw(
     }
 
     ctx.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(legend)
         .background_style(WHITE)
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
         .draw()?;
     Ok(())
+}
+
+/// The plot area in pixels (the chart less its margins, caption and label areas).
+const PLOT_W: f64 = WIDTH as f64 - 2.0 * 12.0 - 85.0;
+const PLOT_H: f64 = HEIGHT as f64 - 2.0 * 12.0 - 45.0 - 30.0;
+
+/// Where the legend goes so that it covers no data: the upper corner its box covers the fewest
+/// points of (every curve sampled between its points too, the bands' edges, the reference
+/// lines; a vertical reference line may pass under the box), upper right first; if both upper corners cover data, the y axis is extended upward by
+/// the box's height so that the legend sits above every curve. Returns the corner and the top
+/// of the y axis.
+fn legend_place(
+    chart: &Chart,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> (SeriesLabelPosition, f64) {
+    let names: Vec<&str> = chart
+        .hlines
+        .iter()
+        .map(|h| h.0.as_str())
+        .chain(chart.vlines.iter().map(|v| v.0.as_str()))
+        .chain(chart.bands.iter().map(|b| b.name.as_str()))
+        .chain(chart.markers.iter().map(|m| m.name.as_str()))
+        .chain(chart.series.iter().map(|s| s.name.as_str()))
+        .collect();
+    if names.is_empty() {
+        return (SeriesLabelPosition::UpperRight, y1);
+    }
+    // plotters' legend: a row of ~20 px per entry, the swatch, the text at ~7.5 px a character.
+    let chars = names.iter().map(|n| n.chars().count()).max().unwrap_or(0) as f64;
+    let (w, h) = (
+        ((48.0 + 7.5 * chars) / PLOT_W).min(1.0),
+        ((12.0 + 20.0 * names.len() as f64) / PLOT_H).min(0.9),
+    );
+    // Every drawn point in unit coordinates of the plot area.
+    let (sx, sy) = (
+        (x1 - x0).max(f64::MIN_POSITIVE),
+        (y1 - y0).max(f64::MIN_POSITIVE),
+    );
+    let unit = |p: (f64, f64)| ((p.0 - x0) / sx, (p.1 - y0) / sy);
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    let mut curve = |pts: &[(f64, f64)]| {
+        let pts: Vec<(f64, f64)> = pts.iter().copied().filter(finite).map(unit).collect();
+        for seg in pts.windows(2) {
+            for k in 0..16 {
+                let t = k as f64 / 16.0;
+                points.push((
+                    seg[0].0 + t * (seg[1].0 - seg[0].0),
+                    seg[0].1 + t * (seg[1].1 - seg[0].1),
+                ));
+            }
+        }
+        points.extend(pts.last().copied());
+    };
+    for s in &chart.series {
+        curve(&s.points);
+    }
+    for b in &chart.bands {
+        curve(&b.points.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
+        curve(&b.points.iter().map(|p| (p.0, p.2)).collect::<Vec<_>>());
+    }
+    for (_, y) in &chart.hlines {
+        curve(&[(x0, *y), (x1, *y)]);
+    }
+    let mut markers: Vec<(f64, f64)> = chart
+        .markers
+        .iter()
+        .flat_map(|m| m.points.iter().copied().filter(finite).map(unit))
+        .collect();
+    points.append(&mut markers);
+    let covered = |left: bool| {
+        points
+            .iter()
+            .filter(|p| {
+                let inside_x = if left { p.0 <= w } else { p.0 >= 1.0 - w };
+                inside_x && p.1 >= 1.0 - h
+            })
+            .count()
+    };
+    let (right, left) = (covered(false), covered(true));
+    let corner = if left < right {
+        SeriesLabelPosition::UpperLeft
+    } else {
+        SeriesLabelPosition::UpperRight
+    };
+    if right.min(left) == 0 {
+        return (corner, y1);
+    }
+    // Headroom: the data then fills the lower 1 − h of the plot (a vertical line is redrawn to
+    // the new top, under the legend's white box).
+    (corner, y0 + sy / (1.0 - h))
 }
 
 /// Render `chart` and write it to `path` atomically (temp file + rename).
@@ -471,5 +564,41 @@ mod key_label_tests {
             key_label("launcher.damping_ratio"),
             "launcher damping ratio"
         );
+    }
+
+    /// Issue 22 item 9: the legend covers no data. A curve rising to the upper right puts it
+    /// upper left; curves across the whole top raise the y axis so that the box sits above
+    /// every curve (checked on the sampled segments, as they are drawn).
+    #[test]
+    fn the_legend_is_placed_off_the_data() {
+        use super::{legend_place, Chart, Series, PLOT_H};
+        use plotters::prelude::SeriesLabelPosition;
+        let line = |name: &str, pts: Vec<(f64, f64)>| Series {
+            name: name.into(),
+            points: pts,
+        };
+        let rising = Chart {
+            series: vec![line(
+                "rising",
+                (0..=10).map(|i| (i as f64, (i * i) as f64)).collect(),
+            )],
+            ..Chart::default()
+        };
+        let (pos, top) = legend_place(&rising, (0.0, 10.0), (0.0, 100.0));
+        assert!(matches!(pos, SeriesLabelPosition::UpperLeft));
+        assert_eq!(top, 100.0);
+        // Two points only, far apart: the segment between them crosses both upper corners.
+        let flat = Chart {
+            series: vec![line("flat near the top", vec![(0.0, 95.0), (10.0, 95.0)])],
+            hlines: vec![("reference".into(), 5.0)],
+            ..Chart::default()
+        };
+        let (_, top) = legend_place(&flat, (0.0, 10.0), (0.0, 100.0));
+        assert!(top > 100.0, "{top}");
+        // On the raised axis the box (2 entries) lies above the curve.
+        let h = (12.0 + 2.0 * 20.0) / PLOT_H;
+        assert!((95.0 - 0.0) / (top - 0.0) < 1.0 - h, "{top}");
+        let (_, again) = legend_place(&flat, (0.0, 10.0), (0.0, top));
+        assert_eq!(again, top, "the raised axis leaves the corner free");
     }
 }
