@@ -195,7 +195,10 @@ fn a_variant_that_cannot_be_paired_is_refused() {
         &["launcher.frequency_hz=-3"],
         "the variant (--versus launcher.frequency_hz=-3)",
     );
-    refused(&["launcher.frequency_hz=-3"], "launcher.frequency_hz");
+    refused(
+        &["launcher.frequency_hz=-3"],
+        "(given as --versus launcher.frequency_hz=-3)",
+    );
     refused(&["end.condition=\"tube_exit\""], "tube_exit");
 }
 

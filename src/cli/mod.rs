@@ -196,7 +196,7 @@ enum Command {
         set: Vec<String>,
         /// Compare with a variant of the problem (repeatable: one variant, every override):
         /// each sample is flown on the problem and on the variant with the same draws, in
-        /// place of the rigid reference, and every ratio is problem / variant, e.g.
+        /// place of the rigid reference, and every ratio is base (the problem) / variant, e.g.
         /// --versus rocket.tvc.enabled=false or --versus launcher.frequency_hz=8.
         #[arg(long = "versus", value_name = "KEY=VALUE")]
         versus: Vec<String>,

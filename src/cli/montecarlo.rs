@@ -331,13 +331,19 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
     } else {
         // The variant: the problem as run (its --set overrides), then the --versus ones.
         let all: Vec<String> = a.sets.iter().chain(a.versus).cloned().collect();
-        let variant = load(a.problem, &all).map_err(|e| Failure {
-            message: format!(
-                "the variant (--versus {}): {}",
-                a.versus.join(" --versus "),
-                e.message
-            ),
-            ..e
+        let variant = load(a.problem, &all).map_err(|e| {
+            // The key at fault was given as --versus, not --set.
+            let message = a.versus.iter().fold(e.message, |m, v| {
+                let key = v.split('=').next().unwrap_or(v);
+                m.replace(&format!("--set {key}="), &format!("--versus {key}="))
+            });
+            Failure {
+                message: format!(
+                    "the variant (--versus {}): {message}",
+                    a.versus.join(" --versus ")
+                ),
+                ..e
+            }
         })?;
         MonteCarlo::versus(&study.doc, &variant.doc, a.versus.to_vec())?
     };
