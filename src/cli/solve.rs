@@ -166,46 +166,7 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             v.max
         );
         if let Some(vr) = report.variables.get(i) {
-            if let Some(b) = vr.on_bound {
-                println!("      warning: on the {b} bound of the range searched — a better design may lie beyond it");
-            }
-            let iv = |k: usize| vr.band_intervals.map(|b| b[k]);
-            match (&vr.tolerance_band, vr.tolerance_limit) {
-                (Some(t), Some(limit)) => {
-                    println!(
-                        "      tolerance band (≥ {:.0} % of the gain over rigid kept: ratio ≤ {limit:.4}) {}{}",
-                        100.0 * GAIN_KEPT,
-                        band_text(t, iv(0)),
-                        bound_note(t.at_min, t.at_max)
-                    );
-                    // A band narrower than ±1 % of the value cannot be built to.
-                    let half = 0.5 * (t.high - t.low);
-                    let limited = t.low_at_constraint || t.high_at_constraint;
-                    if limited && vr.value != 0.0 && half < 0.01 * vr.value.abs() {
-                        println!(
-                            "      warning: the optimum sits on a design limit — its tolerance band is ±{} % of the value, one end set by the limit; build toward the band's other end to keep a margin on the limit",
-                            sig(100.0 * half / vr.value.abs(), 2)
-                        );
-                    } else if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
-                        println!(
-                            "      warning: a knife-edge optimum — its tolerance band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
-                            sig(100.0 * half / vr.value.abs(), 2)
-                        );
-                    }
-                }
-                _ if report.slices.is_empty() => {}
-                (_, None) => println!("      tolerance band: none (no gain over rigid to keep)"),
-                (None, Some(_)) => {
-                    println!("      tolerance band: only at the optimum (a knife-edge)")
-                }
-            }
-            if let Some(f) = &vr.favourable_band {
-                println!(
-                    "      favourable band (ratio ≤ 1) {}{}",
-                    band_text(f, iv(1)),
-                    bound_note(f.at_min, f.at_max)
-                );
-            }
+            print_bands(vr, report);
         }
     }
     println!(
@@ -230,38 +191,7 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             );
         }
     }
-    if let Some(d) = &r.best.details.deviation {
-        let g = obj.reference().deviation.unwrap_or_default();
-        let ground = obj.base_scenario().end.on_the_ground();
-        let range = g.nominal_range_m;
-        println!(
-            "    both planes at the file's imperfection direction (optimum | rigid reference):"
-        );
-        let plane = |d: &crate::analysis::deviation::Deviation| {
-            [
-                d.d_psi_w_rad,
-                d.d_gamma_rad,
-                if ground { d.d_range_m } else { d.d_y_m },
-                if ground { d.d_deflection_m } else { d.d_z_m },
-            ]
-        };
-        print_planes(plane(d), plane(&g), ground, range, au, "+");
-        if let Some([o, rr]) = &report.plane_rms {
-            println!(
-                "    each plane's RMS over {} imperfection directions (optimum | rigid reference):",
-                o.directions
-            );
-            let plane = |p: &crate::analysis::direction::PlaneRms| {
-                [
-                    p.psi_w_rad,
-                    p.gamma_rad,
-                    if ground { p.range_m } else { p.y_m },
-                    if ground { p.deflection_m } else { p.z_m },
-                ]
-            };
-            print_planes(plane(o), plane(rr), ground, range, au, "");
-        }
-    }
+    print_both_planes(obj, report, au);
     if let Some(o) = &r.best.details.salvo {
         println!("  tube exit at the optimum     spread     σ    (rigid launcher spread)");
         for (label, m, g, si) in [
@@ -363,6 +293,103 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             x.join(", ")
         );
     }
+    print_constraints(obj, report, au);
+    if !r.sensitivities.is_empty() {
+        println!("  sensitivities at the optimum (ratio change for ±2% of each range, up / down):");
+        for s in &r.sensitivities {
+            println!(
+                "    {:<40} {:+.4} / {:+.4}",
+                s.key, s.ratio_change_up, s.ratio_change_down
+            );
+        }
+    }
+}
+
+/// A variable's bound warning and bands (tolerance, favourable), with their notes.
+fn print_bands(vr: &crate::study::solve::VariableReport, report: &SolveReport) {
+    if let Some(b) = vr.on_bound {
+        println!("      warning: on the {b} bound of the range searched — a better design may lie beyond it");
+    }
+    let iv = |k: usize| vr.band_intervals.map(|b| b[k]);
+    match (&vr.tolerance_band, vr.tolerance_limit) {
+        (Some(t), Some(limit)) => {
+            println!(
+                "      tolerance band (≥ {:.0} % of the gain over rigid kept: ratio ≤ {limit:.4}) {}{}",
+                100.0 * GAIN_KEPT,
+                band_text(t, iv(0)),
+                bound_note(t.at_min, t.at_max)
+            );
+            // A band narrower than ±1 % of the value cannot be built to.
+            let half = 0.5 * (t.high - t.low);
+            let limited = t.low_at_constraint || t.high_at_constraint;
+            if limited && vr.value != 0.0 && half < 0.01 * vr.value.abs() {
+                println!(
+                    "      warning: the optimum sits on a design limit — its tolerance band is ±{} % of the value, one end set by the limit; build toward the band's other end to keep a margin on the limit",
+                    sig(100.0 * half / vr.value.abs(), 2)
+                );
+            } else if vr.value != 0.0 && half < 0.01 * vr.value.abs() {
+                println!(
+                    "      warning: a knife-edge optimum — its tolerance band is ±{} % of the value: a sharp null that hardware tolerances will miss; read the slice (solve.md) for the ratio a design near it gets",
+                    sig(100.0 * half / vr.value.abs(), 2)
+                );
+            }
+        }
+        _ if report.slices.is_empty() => {}
+        (_, None) => println!("      tolerance band: none (no gain over rigid to keep)"),
+        (None, Some(_)) => {
+            println!("      tolerance band: only at the optimum (a knife-edge)")
+        }
+    }
+    if let Some(f) = &vr.favourable_band {
+        println!(
+            "      favourable band (ratio ≤ 1) {}{}",
+            band_text(f, iv(1)),
+            bound_note(f.at_min, f.at_max)
+        );
+    }
+}
+
+/// Both planes at the file's imperfection direction and each plane's RMS over the direction,
+/// optimum | rigid reference (a one-rocket objective).
+fn print_both_planes(obj: &ScenarioObjective, report: &SolveReport, au: AngleUnit) {
+    let r = &report.result;
+    if let Some(d) = &r.best.details.deviation {
+        let g = obj.reference().deviation.unwrap_or_default();
+        let ground = obj.base_scenario().end.on_the_ground();
+        let range = g.nominal_range_m;
+        println!(
+            "    both planes at the file's imperfection direction (optimum | rigid reference):"
+        );
+        let plane = |d: &crate::analysis::deviation::Deviation| {
+            [
+                d.d_psi_w_rad,
+                d.d_gamma_rad,
+                if ground { d.d_range_m } else { d.d_y_m },
+                if ground { d.d_deflection_m } else { d.d_z_m },
+            ]
+        };
+        print_planes(plane(d), plane(&g), ground, range, au, "+");
+        if let Some([o, rr]) = &report.plane_rms {
+            println!(
+                "    each plane's RMS over {} imperfection directions (optimum | rigid reference):",
+                o.directions
+            );
+            let plane = |p: &crate::analysis::direction::PlaneRms| {
+                [
+                    p.psi_w_rad,
+                    p.gamma_rad,
+                    if ground { p.range_m } else { p.y_m },
+                    if ground { p.deflection_m } else { p.z_m },
+                ]
+            };
+            print_planes(plane(o), plane(rr), ground, range, au, "");
+        }
+    }
+}
+
+/// The constraints at the optimum: g, the value against its limit, what the values are over.
+fn print_constraints(obj: &ScenarioObjective, report: &SolveReport, au: AngleUnit) {
+    let r = &report.result;
     if !r.constraint_names.is_empty() {
         println!("  constraints at the optimum (g ≤ 0; 0 = active):");
         let derived = r.best.details.derived;
@@ -390,15 +417,6 @@ fn print_summary(name: &str, obj: &ScenarioObjective, report: &SolveReport, au: 
             println!("    values: {}", d.basis_text());
         }
         println!("    SQP polish used: {}", r.sqp_used);
-    }
-    if !r.sensitivities.is_empty() {
-        println!("  sensitivities at the optimum (ratio change for ±2% of each range, up / down):");
-        for s in &r.sensitivities {
-            println!(
-                "    {:<40} {:+.4} / {:+.4}",
-                s.key, s.ratio_change_up, s.ratio_change_down
-            );
-        }
     }
 }
 
