@@ -79,7 +79,11 @@ fn a_rigid_variant_is_the_rigid_reference_bit_for_bit() {
             column(&vc, &format!("base_{side}_m"))
         );
     }
-    assert_eq!(plain["rigid"], vs["variant"]);
+    // Metres to the bit; the angles differ by convention only: the rigid reference's are at
+    // the compliant nominal range, a variant's at its own (here the rigid nominal range).
+    for key in ["stats", "intervals"] {
+        assert_eq!(plain["rigid"][key], vs["variant"][key], "{key}");
+    }
     assert_eq!(plain["compliant"], vs["base"]);
     assert_eq!(plain["ratio"], vs["ratio"]);
     // The output names the sides: no key of a --versus run calls the variant "rigid".
@@ -124,6 +128,44 @@ fn switching_the_controller_off_is_the_uncontrolled_problem_sample_for_sample() 
     assert!(width("cep") < width("cep_unpaired"), "{}", vs["ratio"]);
 }
 
+/// A variant laid another way (another azimuth, another elevation) is measured about its own
+/// line of fire and its angles at its own nominal range: its side of the run is, bit for bit,
+/// what a run of the problem set that way gives (before, the variant's points were projected
+/// on the base's azimuth — σ range and σ deflection swapped at 90° — and its angles divided by
+/// the base's range).
+#[test]
+fn a_variant_laid_another_way_is_measured_as_its_own_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (k, set) in ["launch.azimuth_deg=90", "launch.elevation_deg=30"]
+        .iter()
+        .enumerate()
+    {
+        let (own, oc, _) = run(
+            MC,
+            "12",
+            &["--set", set],
+            &tmp.path().join(format!("own{k}")),
+        );
+        let (vs, vc, _) = run(
+            MC,
+            "12",
+            &["--versus", set],
+            &tmp.path().join(format!("vs{k}")),
+        );
+        for side in ["range", "deflection"] {
+            assert_eq!(
+                column(&oc, &format!("compliant_{side}_m")),
+                column(&vc, &format!("variant_{side}_m")),
+                "{set}"
+            );
+        }
+        let (o, v) = (&own["compliant"], &vs["variant"]);
+        for key in ["stats", "cep", "sigma_range", "sigma_deflection", "cep_aim"] {
+            assert_eq!(o[key], v[key], "{set}: {key}");
+        }
+    }
+}
+
 /// A `--versus` run is as deterministic as any: 1 and 2 threads, one process and merged shards
 /// write the same bytes; a shard of another variant is refused by the merge.
 #[test]
@@ -163,6 +205,11 @@ fn versus_threads_and_shards_give_the_same_bytes() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--versus variant"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(!t.join("bad").exists());
 }
 

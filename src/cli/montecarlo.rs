@@ -73,7 +73,13 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         id.end,
         id.seed
     );
-    println!("  nominal range {:.1} m", id.nominal.range_m);
+    match id.nominal.reference_range_m {
+        Some(v) => println!(
+            "  nominal range {:.1} m (the variant's {v:.1} m)",
+            id.nominal.range_m
+        ),
+        None => println!("  nominal range {:.1} m", id.nominal.range_m),
+    }
     if id.rigid_is_compliant {
         println!(
             "  the problem's launcher is already rigid: {}",
@@ -104,7 +110,11 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
         .chars()
         .count()
         .max(sides.b_long.chars().count());
-    for (name, p) in [(&sides.a_long, &r.compliant), (&sides.b_long, &r.rigid)] {
+    let ranges = id.nominal.ranges();
+    for ((name, p), range) in [(&sides.a_long, &r.compliant), (&sides.b_long, &r.rigid)]
+        .into_iter()
+        .zip(ranges)
+    {
         let name = format!("{name:<width$}");
         let s = &p.stats;
         println!(
@@ -112,7 +122,7 @@ pub(super) fn print_summary(r: &MonteCarloResult) {
             s.cep_m,
             p.intervals.cep.low,
             p.intervals.cep.high,
-            id.angle_unit.per_rad() * s.cep_m / id.nominal.range_m.max(f64::MIN_POSITIVE),
+            id.angle_unit.per_rad() * s.cep_m / range.max(f64::MIN_POSITIVE),
             id.angle_unit.label(),
             s.cep_aim_m,
             p.intervals.cep_aim.low,

@@ -589,8 +589,11 @@ pub fn markdown(result: &MonteCarloResult, spec: &DispersionSpec, description: &
     }
     let _ = writeln!(
         md,
-        "\nRange is along the launch azimuth from the launcher, deflection across it (positive to the right); angles are metres over the nominal range {:.1} m (NATO mils: 6400 per circle). {}\n",
+        "\nRange is along the launch azimuth from the launcher, deflection across it (positive to the right); angles are metres over the nominal range {:.1} m{} (NATO mils: 6400 per circle). {}\n",
         id.nominal.range_m,
+        id.nominal
+            .reference_range_m
+            .map_or(String::new(), |v| format!(", the variant's over its own {v:.1} m")),
         estimator_text(result)
     );
     let _ = writeln!(

@@ -323,6 +323,8 @@ impl BuildSheet {
 
 /// A percentile as an ordinal: 99 → "99th", 92.5 → "92.5th", 51 → "51st".
 pub fn ordinal(p: f64) -> String {
+    // Rounded to 1e-6: 100 − 99.9 prints as 0.1, not 0.09999999999999432.
+    let p = (p * 1e6).round() / 1e6;
     let s = format!("{p}");
     let suffix = if p.fract() != 0.0 {
         "th"
@@ -382,6 +384,7 @@ mod tests {
         assert_eq!(ordinal(73.0), "73rd");
         assert_eq!(ordinal(100.0), "100th");
         assert_eq!(ordinal(111.0), "111th");
+        assert_eq!(ordinal(100.0 - 99.9), "0.1th");
     }
 
     #[test]

@@ -120,6 +120,7 @@ impl Derived {
     /// What the single-flight values are over, in words.
     pub fn basis_text(&self) -> String {
         match self.percentile {
+            Some(p) if p >= 100.0 => "the largest of the fixed sample set's rounds (the EOG speed's: the smallest), as the build sheet's loads".to_string(),
             Some(p) => format!(
                 "the {} percentile of the fixed sample set's rounds (the EOG speed's: the {}), as the build sheet's loads",
                 super::buildsheet::ordinal(p),

@@ -450,8 +450,8 @@ impl MonteCarloResult {
             rounds_flown: c.len(),
             interrupted,
             too_many_failures,
-            compliant: pattern(stats_c, nominal.range_m, &all.a),
-            rigid: pattern(stats_r, nominal.range_m, &all.b),
+            compliant: pattern(stats_c, nominal.ranges()[0], &all.a),
+            rigid: pattern(stats_r, nominal.ranges()[1], &all.b),
             flown,
             budget,
             ratio: Ratios {

@@ -108,12 +108,21 @@ pub struct Nominal {
     /// laid on the rigid nominal point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aims_m: Option<[[f64; 2]; 2]>,
+    /// With a variant: its own nominal range (its angles divide by it). Without, both sides'
+    /// angles are at `range_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_range_m: Option<f64>,
 }
 
 impl Nominal {
     /// The aims of the two sides: (the problem's, the reference's).
     pub fn aims(&self) -> [[f64; 2]; 2] {
         self.aims_m.unwrap_or([self.rigid_m, self.rigid_m])
+    }
+
+    /// The nominal ranges the two sides' angles are taken at.
+    pub fn ranges(&self) -> [f64; 2] {
+        [self.range_m, self.reference_range_m.unwrap_or(self.range_m)]
     }
 }
 
@@ -201,6 +210,7 @@ impl MonteCarlo {
             rigid_m: r,
             range_m: c[0].hypot(c[1]),
             aims_m: None,
+            reference_range_m: None,
         };
         let rail_per_sample = spec.keys.iter().any(|k| k.key.starts_with("rail."));
         let already_rigid = problem.scenario.launcher.is_rigid();
@@ -259,6 +269,7 @@ impl MonteCarlo {
             rigid_m: v.nominal.compliant_m,
             range_m: mc.nominal.range_m,
             aims_m: Some([mc.nominal.rigid_m, v.nominal.rigid_m]),
+            reference_range_m: Some(v.nominal.range_m),
         };
         mc.versus = Some((Box::new(v), overrides));
         Ok(mc)
@@ -487,8 +498,13 @@ impl MonteCarlo {
             };
             &rigid_owned
         };
+        // Each side about its own line of fire (a variant may be laid on another azimuth).
+        let azimuth_b = self
+            .versus
+            .as_ref()
+            .map_or(self.azimuth_rad, |(v, _)| v.azimuth_rad);
         let pc = points(&compliant, self.azimuth_rad);
-        let pr = points(rigid, self.azimuth_rad);
+        let pr = points(rigid, azimuth_b);
         let rounds = compliant
             .rounds
             .iter()

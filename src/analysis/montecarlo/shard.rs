@@ -149,6 +149,17 @@ pub fn merge(
                 n.to_string(),
             ));
         }
+        if s.identity.versus != id.versus {
+            let text = |v: &Option<super::Versus>| {
+                v.as_ref()
+                    .map_or("none".to_string(), |v| v.overrides.join(", "))
+            };
+            return Err(mismatch(
+                "--versus variant",
+                text(&s.identity.versus),
+                text(&id.versus),
+            ));
+        }
         if s.identity != id {
             return Err(mismatch(
                 "run settings (nominal flight or bootstrap)",
