@@ -332,12 +332,11 @@ fn fly_samples(
     Ok(records)
 }
 
-pub fn run(a: Args<'_>) -> Result<(), Failure> {
-    // The output (a shard file or a directory) must not be an input of the run.
-    super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
-    let study = load(a.problem, a.sets)?;
-    let mc = if a.versus.is_empty() {
-        MonteCarlo::new(&study.doc)?
+/// The run of the problem as loaded: against its rigid reference, or with `--versus` against
+/// the variant (the problem's `--set` overrides, then the `--versus` ones).
+fn montecarlo_of(study: &crate::study::Study, a: &Args<'_>) -> Result<MonteCarlo, Failure> {
+    if a.versus.is_empty() {
+        Ok(MonteCarlo::new(&study.doc)?)
     } else {
         // The variant: the problem as run (its --set overrides), then the --versus ones.
         let all: Vec<String> = a.sets.iter().chain(a.versus).cloned().collect();
@@ -355,8 +354,19 @@ pub fn run(a: Args<'_>) -> Result<(), Failure> {
                 ..e
             }
         })?;
-        MonteCarlo::versus(&study.doc, &variant.doc, a.versus.to_vec())?
-    };
+        Ok(MonteCarlo::versus(
+            &study.doc,
+            &variant.doc,
+            a.versus.to_vec(),
+        )?)
+    }
+}
+
+pub fn run(a: Args<'_>) -> Result<(), Failure> {
+    // The output (a shard file or a directory) must not be an input of the run.
+    super::check_output_paths(a.problem, &[], &[("--out", a.out)])?;
+    let study = load(a.problem, a.sets)?;
+    let mc = montecarlo_of(&study, &a)?;
     let n = a.n.unwrap_or(mc.spec().samples as u64);
     if n == 0 || n > MAX_SAMPLES {
         return Err(Failure::input(format!(

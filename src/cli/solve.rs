@@ -425,13 +425,15 @@ fn print_constraints(obj: &ScenarioObjective, report: &SolveReport, au: AngleUni
 /// ΔY and ΔZ in the air. `sign` is "+" for signed values, "" for magnitudes (an RMS).
 fn print_planes(d: [f64; 4], g: [f64; 4], ground: bool, range: f64, au: AngleUnit, sign: &str) {
     let l = au.label();
-    let a = |x: f64| {
+    // Two decimals, with the sign for signed values.
+    let num = |x: f64| {
         if sign.is_empty() {
-            format!("{:.2}", au.per_rad() * x)
+            format!("{x:.2}")
         } else {
-            format!("{:+.2}", au.per_rad() * x)
+            format!("{x:+.2}")
         }
     };
+    let a = |x: f64| num(au.per_rad() * x);
     println!(
         "      yaw Δψ_w {} | {} {l}    pitch Δγ {} | {} {l}",
         a(d[0]),
@@ -439,37 +441,25 @@ fn print_planes(d: [f64; 4], g: [f64; 4], ground: bool, range: f64, au: AngleUni
         a(d[1]),
         a(g[1])
     );
-    if ground {
-        let ang = |m: f64| {
-            let v = if sign.is_empty() {
-                format!("{m:.2} m")
-            } else {
-                format!("{m:+.2} m")
-            };
-            if range > 0.0 {
-                format!("{v} ({} {l})", a(m / range))
-            } else {
-                v
-            }
-        };
-        println!(
-            "      range miss {} | {}    deflection miss {} | {}",
-            ang(d[2]),
-            ang(g[2]),
-            ang(d[3]),
-            ang(g[3])
-        );
-    } else if sign.is_empty() {
-        println!(
-            "      cross-range ΔY {:.2} | {:.2} m    vertical ΔZ {:.2} | {:.2} m",
-            d[2], g[2], d[3], g[3]
-        );
+    let len = |m: f64| {
+        if ground && range > 0.0 {
+            format!("{} m ({} {l})", num(m), a(m / range))
+        } else {
+            format!("{} m", num(m))
+        }
+    };
+    let (first, second) = if ground {
+        ("range miss", "deflection miss")
     } else {
-        println!(
-            "      cross-range ΔY {:+.2} | {:+.2} m    vertical ΔZ {:+.2} | {:+.2} m",
-            d[2], g[2], d[3], g[3]
-        );
-    }
+        ("cross-range ΔY", "vertical ΔZ")
+    };
+    println!(
+        "      {first} {} | {}    {second} {} | {}",
+        len(d[2]),
+        len(g[2]),
+        len(d[3]),
+        len(g[3])
+    );
 }
 
 /// The ideal launch conditions' table (`report::solve::ideal_rows`).

@@ -269,18 +269,27 @@ impl BuildSheet {
                 ),
             ));
         }
+        rows.extend(self.envelope_rows(au));
+        rows
+    }
+
+    /// The launcher's loads for sizing the stops and dampers: the worst of the envelope's
+    /// directions, or a drawn lot's percentile beside its largest.
+    fn envelope_rows(&self, au: AngleUnit) -> Vec<(String, String)> {
+        let g = |x: f64| sig(x, SIGNIFICANT_FIGURES);
         let a = |x: f64| g(au.per_rad() * x);
+        let mut rows = Vec::new();
         match (&self.envelope, self.envelope.and_then(|e| e.lot)) {
             (Some(e), None) => {
                 rows.push((
-                    "max launcher deflection".into(),
-                    format!(
-                        "{} {} (worst of {} imperfection directions and the nominal rocket: size the stops for it)",
-                        a(e.max_launcher_deflection_rad),
-                        au.label(),
-                        e.directions
-                    ),
-                ));
+                "max launcher deflection".into(),
+                format!(
+                    "{} {} (worst of {} imperfection directions and the nominal rocket: size the stops for it)",
+                    a(e.max_launcher_deflection_rad),
+                    au.label(),
+                    e.directions
+                ),
+            ));
                 rows.push((
                     "max launcher rate".into(),
                     format!(
@@ -292,17 +301,17 @@ impl BuildSheet {
             }
             (Some(e), Some(l)) => {
                 rows.push((
-                    "max launcher deflection".into(),
-                    format!(
-                        "{} {} ({} percentile of the {} drawn rounds; the largest {} {}: size the stops for it)",
-                        a(e.max_launcher_deflection_rad),
-                        au.label(),
-                        ordinal(l.percentile),
-                        l.rounds,
-                        a(l.largest_launcher_deflection_rad),
-                        au.label()
-                    ),
-                ));
+                "max launcher deflection".into(),
+                format!(
+                    "{} {} ({} percentile of the {} drawn rounds; the largest {} {}: size the stops for it)",
+                    a(e.max_launcher_deflection_rad),
+                    au.label(),
+                    ordinal(l.percentile),
+                    l.rounds,
+                    a(l.largest_launcher_deflection_rad),
+                    au.label()
+                ),
+            ));
                 rows.push((
                     "max launcher rate".into(),
                     format!(

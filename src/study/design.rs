@@ -43,6 +43,38 @@ pub fn constraint_names(c: &Constraints) -> Vec<&'static str> {
     v
 }
 
+/// What only a Monte Carlo objective takes (the constraints' percentile) and what it does not
+/// (direction robustness: its samples draw the directions).
+fn check_montecarlo_settings(
+    d: &DesignSection,
+    objective: &Dispersion,
+    montecarlo: bool,
+) -> Result<(), StudyError> {
+    if montecarlo {
+        if let Some(v) = d.robust.as_deref() {
+            return Err(StudyError::field(
+                "design.robust",
+                format!("'{v}' does not apply to a Monte Carlo objective: its samples draw the imperfection directions"),
+            ));
+        }
+    } else if d.constraints.percentile.is_some() {
+        return Err(StudyError::field(
+            "design.constraints.percentile",
+            format!(
+                "applies to a Monte Carlo objective (the percentile of the drawn lot a limit holds at); '{}' bounds the worst of the build sheet's envelope flights",
+                objective.name()
+            ),
+        ));
+    }
+    if d.constraints.percentile.is_some() && !has_single_flight(&d.constraints) {
+        return Err(StudyError::field(
+            "design.constraints.percentile",
+            "no single-flight limit to hold at it (max_launcher_deflection_rad, max_launcher_rate_radps, min_eog_speed_mps, max_tipoff_angle_rad)",
+        ));
+    }
+    Ok(())
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DesignSpec {
     /// What the measure is divided by: one fixed rigid reference, or each design's own.
@@ -108,28 +140,7 @@ impl DesignSpec {
                 ),
             ));
         }
-        if montecarlo {
-            if let Some(v) = d.robust.as_deref() {
-                return Err(StudyError::field(
-                    "design.robust",
-                    format!("'{v}' does not apply to a Monte Carlo objective: its samples draw the imperfection directions"),
-                ));
-            }
-        } else if d.constraints.percentile.is_some() {
-            return Err(StudyError::field(
-                "design.constraints.percentile",
-                format!(
-                    "applies to a Monte Carlo objective (the percentile of the drawn lot a limit holds at); '{}' bounds the worst of the build sheet's envelope flights",
-                    objective.name()
-                ),
-            ));
-        }
-        if d.constraints.percentile.is_some() && !has_single_flight(&d.constraints) {
-            return Err(StudyError::field(
-                "design.constraints.percentile",
-                "no single-flight limit to hold at it (max_launcher_deflection_rad, max_launcher_rate_radps, min_eog_speed_mps, max_tipoff_angle_rad)",
-            ));
-        }
+        check_montecarlo_settings(d, &objective, montecarlo)?;
         if d.constraints.max_tipoff_angle_rad.is_some() && scenario.rail.tipoff_length_m == 0.0 {
             return Err(StudyError::field(
                 "design.constraints.max_tipoff_angle_rad",

@@ -97,6 +97,54 @@ impl ShardFile {
 
 /// Merge shards (with the file each came from, for messages): the run's identity and every
 /// record in sample order.
+/// The first way shard `s` does not belong to the run of identity `id` in `n` shards: what
+/// differs, its value there and in the first shard.
+fn identity_mismatch(
+    s: &ShardFile,
+    id: &RunIdentity,
+    n: usize,
+) -> Option<(&'static str, String, String)> {
+    if s.identity.problem_hash != id.problem_hash {
+        return Some((
+            "problem hash",
+            s.identity.problem_hash.clone(),
+            id.problem_hash.clone(),
+        ));
+    }
+    if s.identity.seed != id.seed {
+        return Some(("seed", s.identity.seed.to_string(), id.seed.to_string()));
+    }
+    if s.identity.samples != id.samples {
+        return Some((
+            "sample count",
+            s.identity.samples.to_string(),
+            id.samples.to_string(),
+        ));
+    }
+    if s.shards != n {
+        return Some(("shard count N", s.shards.to_string(), n.to_string()));
+    }
+    if s.identity.versus != id.versus {
+        let text = |v: &Option<super::Versus>| {
+            v.as_ref()
+                .map_or("none".to_string(), |v| v.overrides.join(", "))
+        };
+        return Some((
+            "--versus variant",
+            text(&s.identity.versus),
+            text(&id.versus),
+        ));
+    }
+    if s.identity != *id {
+        return Some((
+            "run settings (nominal flight or bootstrap)",
+            format!("{:?}", s.identity.bootstrap),
+            format!("{:?}", id.bootstrap),
+        ));
+    }
+    None
+}
+
 pub fn merge(
     shards: Vec<(String, ShardFile)>,
 ) -> Result<(RunIdentity, Vec<SampleRecord>), MergeError> {
@@ -121,51 +169,8 @@ pub fn merge(
             found,
             expected,
         };
-        if s.identity.problem_hash != id.problem_hash {
-            return Err(mismatch(
-                "problem hash",
-                s.identity.problem_hash.clone(),
-                id.problem_hash.clone(),
-            ));
-        }
-        if s.identity.seed != id.seed {
-            return Err(mismatch(
-                "seed",
-                s.identity.seed.to_string(),
-                id.seed.to_string(),
-            ));
-        }
-        if s.identity.samples != id.samples {
-            return Err(mismatch(
-                "sample count",
-                s.identity.samples.to_string(),
-                id.samples.to_string(),
-            ));
-        }
-        if s.shards != n {
-            return Err(mismatch(
-                "shard count N",
-                s.shards.to_string(),
-                n.to_string(),
-            ));
-        }
-        if s.identity.versus != id.versus {
-            let text = |v: &Option<super::Versus>| {
-                v.as_ref()
-                    .map_or("none".to_string(), |v| v.overrides.join(", "))
-            };
-            return Err(mismatch(
-                "--versus variant",
-                text(&s.identity.versus),
-                text(&id.versus),
-            ));
-        }
-        if s.identity != id {
-            return Err(mismatch(
-                "run settings (nominal flight or bootstrap)",
-                format!("{:?}", s.identity.bootstrap),
-                format!("{:?}", id.bootstrap),
-            ));
+        if let Some((what, found, expected)) = identity_mismatch(&s, &id, n) {
+            return Err(mismatch(what, found, expected));
         }
         let b = block(id.samples, s.shard, n);
         if s.shard >= n || s.first != b.start || s.end != b.end {
